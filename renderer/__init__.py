@@ -1,0 +1,29 @@
+"""scanline: a Numba-compiled scanline rasteriser.
+
+    import renderer
+    scene = renderer.load_scene("scenes/spheres.yaml")
+    image = renderer.render(scene)          # (H, W, 3) uint8, row 0 at the top
+
+The package reads like the pipeline: ``scene`` (the YAML contract) -> ``geometry``
+(transform, cull, clip) -> ``raster`` (scanline kernels, bands) -> ``shading`` ->
+``images`` (writing and comparing). ``variants`` is the one place where a scene's
+choices become the compile-time flags of the kernels it gets.
+"""
+__version__ = "0.1.0"
+
+
+def load_scene(path, overrides=()):
+    """Read and validate a scene file; ``overrides`` are "key.path=value" strings."""
+    from .scene import load_scene as _load
+
+    return _load(path, overrides)
+
+
+def render(scene, threads=None, stats=None):
+    """Render a Scene to an (H, W, 3) uint8 array; see renderer.pipeline.render."""
+    from .pipeline import render as _render
+
+    return _render(scene, threads=threads, stats=stats)
+
+
+__all__ = ["load_scene", "render", "__version__"]

@@ -1,0 +1,177 @@
+"""The pipeline, end to end: a Scene becomes an (H, W, 3) uint8 image.
+
+scene -> geometry (transform, cull, clip) -> bands -> raster and shade -> resolve.
+This module is orchestration in plain Python: one call per object to gather the scene's
+arrays, then one compiled call per stage over all triangles.
+"""
+import math
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from . import geometry, images, shading, transforms, variants
+from .raster import bands, scanline
+from .tolerances import BAND_ROWS
+
+
+@dataclass
+class RenderStats:
+    """What one render did: triangle counts, pixels and seconds per stage."""
+
+    counts: dict = field(default_factory=dict)
+    seconds: dict = field(default_factory=dict)
+
+    def lines(self):
+        out = [f"{name}: {value:,}" for name, value in self.counts.items()]
+        out += [f"time {name}: {1000 * s:.1f} ms" for name, s in self.seconds.items()]
+        return out
+
+
+@njit(cache=True)
+def transform_points(points, matrix, out_cols):
+    """points (V, 3) float64 times a (4, 4) matrix; returns (V, out_cols) float64.
+
+    A plain loop rather than a BLAS product, so that equal input rows give bit-equal
+    output rows wherever they stand (watertight seams between duplicated vertices).
+    """
+    n = points.shape[0]
+    out = np.empty((n, out_cols))
+    for i in range(n):
+        x, y, z = points[i, 0], points[i, 1], points[i, 2]
+        for r in range(out_cols):
+            out[i, r] = (matrix[r, 0] * x + matrix[r, 1] * y + matrix[r, 2] * z
+                         + matrix[r, 3])
+    return out
+
+
+def default_threads():
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+
+
+def _gather(scene, model_override=None):
+    """Concatenate every object into world-space arrays.
+
+    Returns pos (V, 3), nrm (V, 3), vert_mat (V,) int32, faces (F, 3) int32,
+    face_mat (F,) int32.
+    """
+    pos, nrm, vmat, faces, fmat = [], [], [], [], []
+    offset = 0
+    for index, obj in enumerate(scene.objects):
+        mesh = obj.mesh
+        t = obj.transform
+        model = transforms.model_matrix(t.translate, t.rotate, t.scale)
+        normal = np.identity(4)
+        normal[:3, :3] = transforms.normal_matrix(model)
+        normal[:3, 3] = 0.0
+        positions = np.ascontiguousarray(mesh.positions, dtype=np.float64)
+        pos.append(transform_points(positions, model, 3))
+        nrm.append(transform_points(np.ascontiguousarray(mesh.normals, dtype=np.float64),
+                                    normal, 3))
+        nv = positions.shape[0]
+        vmat.append(np.full(nv, index, np.int32))
+        faces.append(mesh.faces.astype(np.int32) + offset)
+        fmat.append(np.full(mesh.faces.shape[0], index, np.int32))
+        offset += nv
+    return (np.concatenate(pos), np.concatenate(nrm), np.concatenate(vmat),
+            np.ascontiguousarray(np.concatenate(faces)), np.concatenate(fmat))
+
+
+def _material_table(scene):
+    """One material row per object (index = object index), with effective modes."""
+    table = shading.material_table([obj.material for obj in scene.objects])
+    for row, (mode, colour) in zip(table, variants.effective_modes(scene)):
+        row[shading.MAT_MODE] = shading.SHADING_MODES[mode]
+        if colour is not None:
+            row[shading.MAT_DIFFUSE:shading.MAT_DIFFUSE + 3] = colour
+    return table
+
+
+def buffer_bytes_per_sample(variant):
+    """Bytes of render buffers per sample: float32 colour, float64 depth if used."""
+    return 12 + (8 if variant.zbuffer else 0)
+
+
+def render(scene, threads=None, stats=None):
+    """Render a Scene to an (H, W, 3) uint8 array (row 0 at the top).
+
+    threads : number of raster threads (default: the cores this process may use)
+    stats   : a RenderStats to fill, or None
+    """
+    t0 = time.perf_counter()
+    s = scene.render.samples
+    width, height = scene.image.width, scene.image.height
+    bw, bh = width * s, height * s
+    variant = variants.variant_for(scene)
+    cam = scene.camera
+    view = transforms.look_at(cam.eye, cam.target, cam.up)
+    proj = transforms.projection_matrix(cam, width / height)
+    eye = np.asarray(cam.eye, dtype=np.float64)
+    view_dir = np.asarray(cam.eye, dtype=np.float64) - np.asarray(cam.target, dtype=np.float64)
+    view_dir = view_dir / np.linalg.norm(view_dir)
+    ortho = cam.projection == "orthographic"
+    ambient, dirlights, ptlights = shading.light_tables(scene.lights)
+    materials = _material_table(scene)
+
+    pos, nrm, vert_mat, faces, face_mat = _gather(scene)
+    clip = transform_points(pos, proj @ view, 4)
+    attrs = geometry.vertex_attributes(pos, nrm, vert_mat, materials, eye, view_dir, ortho,
+                                       ambient, dirlights, ptlights, variant.n_attr,
+                                       variant.need_pos)
+    if variant.zbuffer:
+        order = np.arange(faces.shape[0], dtype=np.int64)
+    else:
+        # Painter's algorithm: eye-space depth of each centroid, farthest first, stably.
+        centroid = pos[faces].mean(axis=1)
+        eye_depth = -(centroid @ view[2, :3] + view[2, 3])
+        order = np.argsort(-eye_depth, kind="stable").astype(np.int64)
+    tris, tri_colour, tri_mat, new_clip, new_attrs, counters = geometry.clip_kernel(variant.has_flat)(
+        clip, attrs, faces, face_mat, order, pos, materials,
+        geometry.CULL_MODES[scene.render.cull], eye, view_dir, ortho, ambient, dirlights,
+        ptlights)
+    screen, sattrs = geometry.to_screen(np.concatenate([clip, new_clip]),
+                                        np.concatenate([attrs, new_attrs]), bw, bh,
+                                        variant.perspective_correct)
+    t1 = time.perf_counter()
+
+    band_start, band_tris = bands.bin_triangles(screen, tris, bh)
+    colour = np.empty((bh, bw, 3), np.float32)
+    colour[:] = np.asarray(scene.image.background, dtype=np.float32)
+    depth = (np.full((bh, bw), np.inf) if variant.zbuffer else np.zeros((1, 1)))
+    t2 = time.perf_counter()
+
+    n_bands = band_start.shape[0] - 1
+    threads = max(1, min(threads or default_threads(), n_bands))
+    counts = np.zeros((threads, 2), np.int64)
+    kernel = scanline.raster_kernel(*variant.raster_flags())
+
+    def run(k):
+        own = np.arange(k, n_bands, threads, dtype=np.int64)
+        kernel(own, band_start, band_tris, screen, sattrs, tris, tri_colour,
+                              tri_mat, materials, colour, depth, eye, view_dir, ortho,
+                              ambient, dirlights, ptlights, counts[k])
+
+    if threads == 1:
+        run(0)
+    else:
+        run_first = np.zeros(0, np.int64)  # compile (or load) before the threads start
+        kernel(run_first, band_start, band_tris, screen, sattrs, tris,
+                              tri_colour, tri_mat, materials, colour, depth, eye, view_dir,
+                              ortho, ambient, dirlights, ptlights, counts[0])
+        with ThreadPoolExecutor(threads) as pool:
+            list(pool.map(run, range(threads)))
+    t3 = time.perf_counter()
+
+    image = images.to_uint8(images.downsample(colour, s) if s > 1 else colour)
+    t4 = time.perf_counter()
+    if stats is not None:
+        names = geometry.STAT_NAMES
+        stats.counts.update({names[k]: int(counters[k]) for k in range(len(names))})
+        stats.counts["fragments"] = int(counts[:, scanline.COUNT_FRAGMENTS].sum())
+        stats.counts["pixels shaded"] = int(counts[:, scanline.COUNT_SHADED].sum())
+        stats.seconds.update({"geometry": t1 - t0, "setup": t2 - t1,
+                              "raster and shade": t3 - t2, "output": t4 - t3})
+    return image

@@ -1,0 +1,210 @@
+"""Per-triangle scanline kernels: edge walking, spans, depth test and shading.
+
+One triangle is drawn as the classic scanline rasteriser draws it:
+
+1. sort its vertices by y (a on top, c at the bottom, b in between);
+2. walk the long edge a-c and the short edges a-b then b-c one scanline at a time, with
+   the per-scanline slopes dx/dy of the left and right edges (dx_L, dx_R);
+3. fill each span between them from left to right, stepping every interpolant by its
+   per-pixel increment d/dx.
+
+Pixel centres sit at (i + 0.5, j + 0.5). The fill rule is the top-left rule: a scanline
+j is covered when y_top <= j + 0.5 < y_bottom, a pixel when x_L <= i + 0.5 < x_R. A
+centre exactly on an edge shared by two triangles is therefore drawn by exactly one of
+them: the edge is the right edge of one and the left edge of the other, and both compute
+its x from the same top vertex, slope and number of steps, so bit for bit the same value.
+
+Interpolants are planes over the screen: f(x, y) = f_a + df/dx (x - x_a) + df/dy (y - y_a)
+with gradients from the triangle's three vertices. Depth is z/w (NDC depth, linear in
+screen space). Attributes arrive divided by w, together with q = 1/w, and are divided back
+per pixel: perspective-correct interpolation (Heckbert and Moreton, "Interpolation for
+polygon texture mapping and shading", 1991). With ``perspective_correct: false`` they
+arrive undivided and are used as interpolated (affine).
+
+The scene's choices (the shading kinds present, perspective or affine, z-buffer or
+painter) arrive as literal arguments, so each scene gets a kernel compiled with exactly
+the branches it uses (see renderer/variants.py).
+"""
+import functools
+import math
+
+import numpy as np
+from numba import njit
+
+from .. import shading
+from ..shading import GOURAUD, MAT_MODE, PHONG
+from ..tolerances import BAND_ROWS, MIN_SCREEN_AREA
+
+# Per-thread counters, by index.
+COUNT_FRAGMENTS, COUNT_SHADED = 0, 1
+
+_MAX_INTERP = 16
+
+
+@njit(cache=True)
+def _kind(mode):
+    """0: one colour per triangle (unlit, flat); 1: colours interpolated (gouraud);
+    2: lit per pixel (phong)."""
+    if mode == GOURAUD:
+        return 1
+    if mode == PHONG:
+        return 2
+    return 0
+
+
+@functools.lru_cache(maxsize=None)
+def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
+    """The band kernel of one variant, compiled with its flags as constants.
+
+    The flags are closure constants: Numba folds them and prunes the branches they switch
+    off, and keys its on-disk cache on their values, so each variant compiles once per
+    machine (renderer/variants.py names the flags). The kernel is one function, the
+    triangle loop included, so that nothing but constants is closed over.
+    """
+
+    def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
+                     tri_mat, materials, colour, depth, eye, view_dir, ortho, ambient,
+                     dirlights, ptlights, counts):
+        """Draw the triangles of each band in ``bands``, in their listed (drawing) order.
+
+        bands      : (B,) int64 band indices (band b = rows [b * BAND_ROWS, (b+1) * BAND_ROWS))
+        band_start : (NB + 1,) int64 offsets into band_tris;  band_tris : (S,) int32
+        screen     : (N, 4) float64 x_w, y_w, z/w, q = 1/w per vertex
+        sattrs     : (N, A) float64 attributes times q (perspective) or as they are (affine)
+        tris       : (T, 3) int32;  tri_colour : (T, 3) float32;  tri_mat : (T,) int32
+        colour     : (H, W, 3) float32, written;  depth : (H, W) float64 (unused without ZBUF)
+        counts     : (2,) int64 COUNT_* totals, added to
+        """
+        height = colour.shape[0]
+        width = colour.shape[1]
+        # Interpolant 0 is depth, 1 is q = 1/w, then the attributes a triangle's kind uses.
+        fa = np.zeros(_MAX_INTERP)
+        dfdx = np.zeros(_MAX_INTERP)
+        dfdy = np.zeros(_MAX_INTERP)
+        cur = np.zeros(_MAX_INTERP)
+        fragments = 0
+        shaded = 0
+        for b in bands:
+            y0 = b * BAND_ROWS
+            y1 = min(y0 + BAND_ROWS, height)
+            for s in range(band_start[b], band_start[b + 1]):
+                t = band_tris[s]
+                ia, ib, ic = tris[t, 0], tris[t, 1], tris[t, 2]
+                # Sort by y: a on top, c at the bottom.
+                if screen[ib, 1] < screen[ia, 1]:
+                    ia, ib = ib, ia
+                if screen[ic, 1] < screen[ib, 1]:
+                    ib, ic = ic, ib
+                    if screen[ib, 1] < screen[ia, 1]:
+                        ia, ib = ib, ia
+                ax, ay = screen[ia, 0], screen[ia, 1]
+                bx, by = screen[ib, 0], screen[ib, 1]
+                cx, cy = screen[ic, 0], screen[ic, 1]
+                area2 = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
+                if abs(area2) < MIN_SCREEN_AREA:
+                    continue
+                j_first = max(int(math.ceil(ay - 0.5)), y0)
+                j_end = min(int(math.ceil(cy - 0.5)), y1)
+                if j_first >= j_end:
+                    continue
+
+                mat = materials[tri_mat[t]]
+                kind = _kind(int(mat[MAT_MODE]))
+                # Triangle setup: the plane gradients of every interpolant it uses.
+                inv = 1.0 / area2
+                e1x, e1y = bx - ax, by - ay
+                e2x, e2y = cx - ax, cy - ay
+                n_used = 1
+                if kind != 0:
+                    n_used = 2 + (3 if kind == 1 else sattrs.shape[1])
+                for k in range(n_used):
+                    if k == 0:
+                        va, vb, vc = screen[ia, 2], screen[ib, 2], screen[ic, 2]
+                    elif k == 1:
+                        va, vb, vc = screen[ia, 3], screen[ib, 3], screen[ic, 3]
+                    else:
+                        va, vb, vc = sattrs[ia, k - 2], sattrs[ib, k - 2], sattrs[ic, k - 2]
+                    fa[k] = va
+                    dfdx[k] = ((vb - va) * e2y - (vc - va) * e1y) * inv
+                    dfdy[k] = ((vc - va) * e1x - (vb - va) * e2x) * inv
+
+                # Edges: the long one a-c, the short ones a-b (upper) and b-c (lower),
+                # each started at its first scanline in these rows, then stepped by dx/dy.
+                long_left = area2 > 0.0
+                s_ac = e2x / e2y
+                x_ac = ax + (j_first + 0.5 - ay) * s_ac
+                j_mid = int(math.ceil(by - 0.5))
+                s_ab = 0.0
+                x_ab = 0.0
+                if j_first < j_mid:
+                    s_ab = e1x / e1y
+                    x_ab = ax + (j_first + 0.5 - ay) * s_ab
+                s_bc = 0.0
+                x_bc = 0.0
+                j_low = max(j_mid, j_first)
+                if j_low < j_end:
+                    s_bc = (cx - bx) / (cy - by)
+                    x_bc = bx + (j_low + 0.5 - by) * s_bc
+
+                cr, cg, cb = tri_colour[t, 0], tri_colour[t, 1], tri_colour[t, 2]
+                for j in range(j_first, j_end):
+                    if j < j_mid:
+                        x_short = x_ab
+                        x_ab += s_ab
+                    else:
+                        x_short = x_bc
+                        x_bc += s_bc
+                    if long_left:
+                        xl, xr = x_ac, x_short
+                    else:
+                        xl, xr = x_short, x_ac
+                    x_ac += s_ac
+                    i_first = max(int(math.ceil(xl - 0.5)), 0)
+                    i_end = min(int(math.ceil(xr - 0.5)), width)
+                    if i_first >= i_end:
+                        continue
+                    # The span: interpolants at its first pixel centre, then d/dx steps.
+                    dx0 = i_first + 0.5 - ax
+                    dy0 = j + 0.5 - ay
+                    for k in range(n_used):
+                        cur[k] = fa[k] + dfdx[k] * dx0 + dfdy[k] * dy0
+                    for i in range(i_first, i_end):
+                        fragments += 1
+                        visible = True
+                        if ZBUF:
+                            if cur[0] >= depth[j, i]:
+                                visible = False
+                            else:
+                                depth[j, i] = cur[0]
+                        if visible:
+                            shaded += 1
+                            if kind == 0:
+                                colour[j, i, 0] = cr
+                                colour[j, i, 1] = cg
+                                colour[j, i, 2] = cb
+                            else:
+                                w = 1.0 / cur[1] if PERSP else 1.0
+                                if HAS_VCOLOR and kind == 1:
+                                    colour[j, i, 0] = cur[2] * w
+                                    colour[j, i, 1] = cur[3] * w
+                                    colour[j, i, 2] = cur[4] * w
+                                elif HAS_PIXEL and kind == 2:
+                                    nx, ny, nz = shading.normalize3(cur[2] * w, cur[3] * w,
+                                                                    cur[4] * w)
+                                    px = py = pz = 0.0
+                                    if NEED_POS:
+                                        px, py, pz = cur[5] * w, cur[6] * w, cur[7] * w
+                                    vx, vy, vz = shading.view_vector(px, py, pz, eye,
+                                                                     view_dir, ortho)
+                                    dr, dg, db, sr, sg, sb = shading.light_terms(
+                                        px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient,
+                                        dirlights, ptlights)
+                                    colour[j, i, 0] = dr + sr
+                                    colour[j, i, 1] = dg + sg
+                                    colour[j, i, 2] = db + sb
+                        for k in range(n_used):
+                            cur[k] += dfdx[k]
+        counts[COUNT_FRAGMENTS] += fragments
+        counts[COUNT_SHADED] += shaded
+
+    return njit(cache=True, nogil=True)(raster_bands)

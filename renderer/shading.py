@@ -1,0 +1,142 @@
+"""The Phong reflection model of SCENE_FORMAT.md, as compiled device functions.
+
+For each light, L is the unit vector from the surface point toward the light, N the unit
+normal, V the unit vector toward the eye and R = 2 (N.L) N - L:
+
+    D = sum_ambient(A * ambient) + sum_lights(C * diffuse * max(N.L, 0))
+    S = sum_lights(C * specular * max(R.V, 0)^shininess)      (only where N.L > 0)
+
+and the colour is D + S (a texture, later, multiplies D alone). Lights and materials
+travel to the kernels as flat float64 tables so that any number of them compiles to the
+same code:
+
+- ``ambient``  : (3,) the sum of the ambient lights' colours;
+- ``dirlights``: (Nd, 6) per directional light: L (unit, toward the light), colour;
+- ``ptlights`` : (Np, 9) per point light: position, colour, attenuation (c, l, q);
+- ``materials``: (M, MAT_SIZE) rows laid out by the MAT_* column indices below.
+"""
+import math
+
+import numpy as np
+from numba import njit
+
+from .tolerances import MIN_NORMAL_LENGTH
+
+# Shading modes, as stored in a material row (the registry of modes: one place).
+UNLIT, FLAT, GOURAUD, PHONG = 0, 1, 2, 3
+SHADING_MODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
+
+# Material row layout.
+MAT_MODE = 0
+MAT_DIFFUSE = 1    # 3 columns
+MAT_AMBIENT = 4    # 3 columns
+MAT_SPECULAR = 7   # 3 columns
+MAT_SHININESS = 10
+MAT_SIZE = 11
+
+
+def material_table(materials):
+    """Pack scene ``Material`` objects into a (M, MAT_SIZE) float64 table."""
+    table = np.zeros((max(len(materials), 1), MAT_SIZE))
+    for row, m in zip(table, materials):
+        row[MAT_MODE] = SHADING_MODES[m.shading]
+        row[MAT_DIFFUSE:MAT_DIFFUSE + 3] = m.diffuse
+        row[MAT_AMBIENT:MAT_AMBIENT + 3] = m.ambient
+        row[MAT_SPECULAR:MAT_SPECULAR + 3] = m.specular
+        row[MAT_SHININESS] = m.shininess
+    return table
+
+
+def light_tables(lights):
+    """Pack scene ``Light`` objects into (ambient (3,), dirlights (Nd, 6), ptlights (Np, 9))."""
+    ambient = np.zeros(3)
+    dirs, points = [], []
+    for light in lights:
+        if light.type == "ambient":
+            ambient += light.color
+        elif light.type == "directional":
+            d = -np.asarray(light.direction, dtype=np.float64)
+            dirs.append(np.concatenate([d / np.linalg.norm(d), light.color]))
+        else:
+            points.append(np.concatenate([light.position, light.color, light.attenuation]))
+    return (ambient,
+            np.array(dirs, dtype=np.float64).reshape(-1, 6),
+            np.array(points, dtype=np.float64).reshape(-1, 9))
+
+
+@njit(cache=True)
+def normalize3(x, y, z):
+    """(x, y, z) scaled to unit length; a vector shorter than MIN_NORMAL_LENGTH gives 0."""
+    n = math.sqrt(x * x + y * y + z * z)
+    if n < MIN_NORMAL_LENGTH:
+        return 0.0, 0.0, 0.0
+    return x / n, y / n, z / n
+
+
+@njit(cache=True)
+def _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular):
+    """Diffuse factor max(N.L, 0) and specular factor max(R.V, 0)^shininess of one light."""
+    ndl = nx * lx + ny * ly + nz * lz
+    if ndl <= 0.0:
+        return 0.0, 0.0
+    spec = 0.0
+    if want_specular:
+        rx = 2.0 * ndl * nx - lx
+        ry = 2.0 * ndl * ny - ly
+        rz = 2.0 * ndl * nz - lz
+        rdv = rx * vx + ry * vy + rz * vz
+        spec = max(rdv, 0.0) ** shininess
+    return ndl, spec
+
+
+@njit(cache=True)
+def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights):
+    """The diffuse-plus-ambient light D and specular light S at one surface point.
+
+    p : world position, n : unit normal (zero for none), v : unit vector toward the eye,
+    mat : one material row. Returns (Dr, Dg, Db, Sr, Sg, Sb).
+    """
+    kdr, kdg, kdb = mat[MAT_DIFFUSE], mat[MAT_DIFFUSE + 1], mat[MAT_DIFFUSE + 2]
+    ksr, ksg, ksb = mat[MAT_SPECULAR], mat[MAT_SPECULAR + 1], mat[MAT_SPECULAR + 2]
+    shininess = mat[MAT_SHININESS]
+    want_specular = ksr > 0.0 or ksg > 0.0 or ksb > 0.0
+    dr = ambient[0] * mat[MAT_AMBIENT]
+    dg = ambient[1] * mat[MAT_AMBIENT + 1]
+    db = ambient[2] * mat[MAT_AMBIENT + 2]
+    sr = 0.0
+    sg = 0.0
+    sb = 0.0
+    for k in range(dirlights.shape[0]):
+        d, s = _one_light(nx, ny, nz, dirlights[k, 0], dirlights[k, 1], dirlights[k, 2],
+                          vx, vy, vz, shininess, want_specular)
+        cr, cg, cb = dirlights[k, 3], dirlights[k, 4], dirlights[k, 5]
+        dr += cr * kdr * d
+        dg += cg * kdg * d
+        db += cb * kdb * d
+        sr += cr * ksr * s
+        sg += cg * ksg * s
+        sb += cb * ksb * s
+    for k in range(ptlights.shape[0]):
+        ex = ptlights[k, 0] - px
+        ey = ptlights[k, 1] - py
+        ez = ptlights[k, 2] - pz
+        dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+        lx, ly, lz = normalize3(ex, ey, ez)
+        d, s = _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular)
+        att = 1.0 / (ptlights[k, 6] + ptlights[k, 7] * dist + ptlights[k, 8] * dist * dist)
+        cr, cg, cb = ptlights[k, 3] * att, ptlights[k, 4] * att, ptlights[k, 5] * att
+        dr += cr * kdr * d
+        dg += cg * kdg * d
+        db += cb * kdb * d
+        sr += cr * ksr * s
+        sg += cg * ksg * s
+        sb += cb * ksb * s
+    return dr, dg, db, sr, sg, sb
+
+
+@njit(cache=True)
+def view_vector(px, py, pz, eye, view_dir, ortho):
+    """Unit vector toward the eye: constant ``view_dir`` for orthographic cameras."""
+    if ortho:
+        return view_dir[0], view_dir[1], view_dir[2]
+    return normalize3(eye[0] - px, eye[1] - py, eye[2] - pz)
