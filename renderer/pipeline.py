@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import geometry, images, shading, transforms, variants
-from .raster import bands, scanline
+from . import geometry, shading, transforms, variants
+from .raster import bands, resolve, scanline
 from .tolerances import BAND_ROWS
 
 
@@ -69,11 +69,17 @@ def _gather(scene, model_override=None):
         normal[:3, 3] = 0.0
         positions = np.ascontiguousarray(mesh.positions, dtype=np.float64)
         pos.append(transform_points(positions, model, 3))
-        nrm.append(transform_points(np.ascontiguousarray(mesh.normals, dtype=np.float64),
-                                    normal, 3))
+        normals = transform_points(np.ascontiguousarray(mesh.normals, dtype=np.float64),
+                                   normal, 3)
+        mesh_faces = mesh.faces.astype(np.int32)
+        if obj.inside_out:
+            # Seen from inside: the inner side becomes the front, lit from within.
+            normals = -normals
+            mesh_faces = mesh_faces[:, ::-1]
+        nrm.append(normals)
         nv = positions.shape[0]
         vmat.append(np.full(nv, index, np.int32))
-        faces.append(mesh.faces.astype(np.int32) + offset)
+        faces.append(mesh_faces + offset)
         fmat.append(np.full(mesh.faces.shape[0], index, np.int32))
         offset += nv
     return (np.concatenate(pos), np.concatenate(nrm), np.concatenate(vmat),
@@ -165,7 +171,7 @@ def render(scene, threads=None, stats=None):
             list(pool.map(run, range(threads)))
     t3 = time.perf_counter()
 
-    image = images.to_uint8(images.downsample(colour, s) if s > 1 else colour)
+    image = resolve.resolve(colour, s)
     t4 = time.perf_counter()
     if stats is not None:
         names = geometry.STAT_NAMES

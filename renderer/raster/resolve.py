@@ -1,0 +1,33 @@
+"""Resolve: the sample buffer becomes 8-bit pixels.
+
+Each pixel is the box filter (mean) of its s x s samples, each sample first clamped to
+[0, 1], written as floor(255 * c + 0.5) (SCENE_FORMAT.md: "The pixel is clamp(colour,
+0, 1), written to 8 bits as round(255 * c)"). NaN samples count as 0. The same rule as
+``renderer.images.to_uint8`` of ``renderer.images.downsample`` without its float32
+intermediate, in one compiled pass.
+"""
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, nogil=True)
+def resolve(colour, s):
+    """colour : (H * s, W * s, 3) float32 samples -> (H, W, 3) uint8 pixels."""
+    h = colour.shape[0] // s
+    w = colour.shape[1] // s
+    out = np.empty((h, w, 3), np.uint8)
+    scale = 1.0 / (s * s)
+    for j in range(h):
+        for i in range(w):
+            for c in range(3):
+                acc = 0.0
+                for dj in range(s):
+                    for di in range(s):
+                        v = np.float64(colour[j * s + dj, i * s + di, c])
+                        if not v > 0.0:        # also NaN
+                            v = 0.0
+                        elif v > 1.0:
+                            v = 1.0
+                        acc += v
+                out[j, i, c] = np.uint8(np.floor(255.0 * (acc * scale) + 0.5))
+    return out

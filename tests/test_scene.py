@@ -1,0 +1,637 @@
+"""renderer.scene: the scene YAML contract (SCENE_FORMAT.md), its defaults, overrides and
+the one-line error messages for bad input."""
+import math
+import pathlib
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from renderer import meshes
+from renderer.errors import MeshError, SceneError
+from renderer.scene import (
+    Camera,
+    ImageSpec,
+    Material,
+    RenderSettings,
+    Transform,
+    describe,
+    load_scene,
+    scene_from_dict,
+)
+
+TRIANGLE_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+SPHERE = "objects:\n  - primitive: {type: sphere}\n"
+
+
+def write(directory, name, text):
+    path = pathlib.Path(directory) / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def scene(tmp_path, text, overrides=()):
+    return load_scene(write(tmp_path, "scene.yaml", text), overrides)
+
+
+def error(tmp_path, text, overrides=()):
+    """The message of the SceneError that loading ``text`` raises; always one line."""
+    with pytest.raises(SceneError) as info:
+        scene(tmp_path, text, overrides)
+    message = str(info.value)
+    assert "\n" not in message and "\r" not in message
+    return message
+
+
+def src(tmp_path):
+    return str(tmp_path / "scene.yaml")
+
+
+def vec(*values):
+    return np.array(values, dtype=np.float64)
+
+
+def assert_vec(actual, *expected):
+    assert isinstance(actual, np.ndarray) and actual.dtype == np.float64
+    assert actual.shape == (len(expected),)
+    np.testing.assert_array_equal(actual, vec(*expected))
+
+
+@pytest.fixture
+def box(monkeypatch):
+    """A test-only primitive in the real registry, with one parameter of each kind."""
+    Param = SimpleNamespace
+    built = []
+
+    def build(**params):
+        built.append(params)
+        return meshes.Mesh(
+            positions=np.eye(3), normals=np.tile([0.0, 0.0, 1.0], (3, 1)), uvs=None,
+            faces=np.array([[0, 1, 2]], dtype=np.int32), name="testbox",
+        )
+
+    spec = SimpleNamespace(
+        params={
+            "size": Param(default=1.0, kind="float", min=0.0, max=10.0),
+            "steps": Param(default=4, kind="int", min=1, max=None),
+            "offset": Param(default=(0.0, 0.0, 0.0), kind="vec3", min=None, max=5.0),
+        },
+        build=build,
+    )
+    monkeypatch.setitem(meshes.PRIMITIVES, "testbox", spec)
+    return built
+
+
+# --- defaults ---------------------------------------------------------------------
+
+
+def test_every_default(tmp_path):
+    s = scene(tmp_path, SPHERE)
+    assert s.source == src(tmp_path)
+    assert s.base_dir == tmp_path
+    assert (s.image.width, s.image.height) == (640, 480)
+    assert_vec(s.image.background, 0, 0, 0)
+    c = s.camera
+    assert c.projection == "perspective"
+    assert_vec(c.eye, 0, 0, 5)
+    assert_vec(c.target, 0, 0, 0)
+    assert_vec(c.up, 0, 1, 0)
+    assert (c.fov, c.height, c.near, c.far) == (60.0, 2.0, 0.1, 100.0)
+    assert s.render == RenderSettings("zbuffer", "back", True, 1)
+    assert s.materials == {}
+    (obj,) = s.objects
+    assert obj.key == "objects[0]"
+    assert obj.mesh_path is None
+    m = obj.material
+    assert (m.name, m.shading, m.shininess, m.texture) == (None, "phong", 32.0, None)
+    assert_vec(m.diffuse, 0.8, 0.8, 0.8)
+    assert_vec(m.ambient, 0.8, 0.8, 0.8)
+    assert_vec(m.specular, 0, 0, 0)
+    assert_vec(obj.transform.translate, 0, 0, 0)
+    assert_vec(obj.transform.rotate, 0, 0, 0)
+    assert_vec(obj.transform.scale, 1, 1, 1)
+
+
+def test_dataclass_defaults_match_the_contract():
+    assert ImageSpec().width == 640 and Camera().fov == 60.0
+    assert_vec(Material().ambient, 0.8, 0.8, 0.8)
+    assert_vec(Transform().scale, 1, 1, 1)
+
+
+def test_every_key_given(tmp_path):
+    write(tmp_path, "tri.obj", TRIANGLE_OBJ)
+    write(tmp_path, "checker.png", "not read by the loader")
+    s = scene(tmp_path, """
+image: {width: 320, height: 200.0, background: [0.1, 0.2, 0.3]}
+camera:
+  projection: orthographic
+  eye: [1, 2, 3]
+  target: [0, 1, 0]
+  up: [0, 0, 1]
+  fov: 45
+  height: 4
+  near: 0.5
+  far: 50
+render: {visibility: painter, cull: none, perspective_correct: false, samples: 3}
+objects:
+  - mesh: tri.obj
+    material:
+      shading: flat
+      diffuse: [1, 0, 0]
+      ambient: [0, 1, 0]
+      specular: [0.1, 0.2, 0.3]
+      shininess: 8
+      texture: {image: checker.png, filter: nearest, wrap: mirror, scale: [4, 2]}
+    transform: {translate: [1, 2, 3], rotate: [0, 30, 0], scale: [1, 2, 3]}
+""")
+    assert (s.image.width, s.image.height) == (320, 200)
+    assert isinstance(s.image.height, int)
+    assert_vec(s.image.background, 0.1, 0.2, 0.3)
+    c = s.camera
+    assert c.projection == "orthographic"
+    assert_vec(c.eye, 1, 2, 3)
+    assert_vec(c.target, 0, 1, 0)
+    assert_vec(c.up, 0, 0, 1)
+    assert (c.fov, c.height, c.near, c.far) == (45.0, 4.0, 0.5, 50.0)
+    assert s.render == RenderSettings("painter", "none", False, 3)
+    (obj,) = s.objects
+    m = obj.material
+    assert (m.shading, m.shininess) == ("flat", 8.0)
+    assert_vec(m.diffuse, 1, 0, 0)
+    assert_vec(m.ambient, 0, 1, 0)
+    assert_vec(m.specular, 0.1, 0.2, 0.3)
+    t = m.texture
+    assert (t.image, t.filter, t.wrap) == (tmp_path / "checker.png", "nearest", "mirror")
+    assert_vec(t.scale, 4, 2)
+    assert_vec(obj.transform.translate, 1, 2, 3)
+    assert_vec(obj.transform.rotate, 0, 30, 0)
+    assert_vec(obj.transform.scale, 1, 2, 3)
+
+
+def test_texture_defaults_and_short_form(tmp_path):
+    write(tmp_path, "t.png", "x")
+    s = scene(tmp_path, "objects:\n  - primitive: {type: sphere}\n    material: {texture: t.png}\n"
+                        "  - primitive: {type: sphere}\n    material: {texture: {image: t.png}}\n")
+    for obj in s.objects:
+        t = obj.material.texture
+        assert (t.image, t.filter, t.wrap) == (tmp_path / "t.png", "trilinear", "repeat")
+        assert_vec(t.scale, 1, 1)
+
+
+# --- materials --------------------------------------------------------------------
+
+
+def test_named_and_inline_materials(tmp_path):
+    s = scene(tmp_path, """
+materials:
+  shiny: {shading: gouraud, diffuse: [0.8, 0.2, 0.2], specular: 0.5, shininess: 64}
+  unused: {shading: unlit}
+objects:
+  - {primitive: {type: sphere}, material: shiny}
+  - {primitive: {type: sphere}, material: shiny}
+  - {primitive: {type: sphere}, material: {shading: flat, diffuse: [0, 0, 1]}}
+""")
+    assert list(s.materials) == ["shiny", "unused"]
+    shiny = s.materials["shiny"]
+    assert (shiny.name, shiny.shading, shiny.shininess) == ("shiny", "gouraud", 64.0)
+    assert s.materials["unused"].name == "unused"
+    assert s.objects[0].material is shiny and s.objects[1].material is shiny
+    inline = s.objects[2].material
+    assert (inline.name, inline.shading) == (None, "flat")
+    assert_vec(inline.diffuse, 0, 0, 1)
+
+
+def test_ambient_defaults_to_diffuse(tmp_path):
+    s = scene(tmp_path, """
+objects:
+  - {primitive: {type: sphere}, material: {diffuse: [0.2, 0.4, 0.6]}}
+  - {primitive: {type: sphere}, material: {diffuse: [0.2, 0.4, 0.6], ambient: [0.1, 0, 0]}}
+""")
+    assert_vec(s.objects[0].material.ambient, 0.2, 0.4, 0.6)
+    assert_vec(s.objects[1].material.ambient, 0.1, 0, 0)
+
+
+def test_specular_scalar_is_broadcast(tmp_path):
+    s = scene(tmp_path, """
+objects:
+  - {primitive: {type: sphere}, material: {specular: 0.5}}
+  - {primitive: {type: sphere}, material: {specular: [0.1, 0.2, 0.3]}}
+""")
+    assert_vec(s.objects[0].material.specular, 0.5, 0.5, 0.5)
+    assert_vec(s.objects[1].material.specular, 0.1, 0.2, 0.3)
+
+
+def test_scale_scalar_is_broadcast(tmp_path):
+    s = scene(tmp_path, "objects: [{primitive: {type: sphere}, transform: {scale: 2}}]")
+    assert_vec(s.objects[0].transform.scale, 2, 2, 2)
+
+
+# --- lights -----------------------------------------------------------------------
+
+
+def test_headlight_without_lights_key(tmp_path):
+    s = scene(tmp_path, SPHERE)
+    assert s.lights_given is False
+    ambient, directional = s.lights
+    assert ambient.type == "ambient" and ambient.direction is None
+    assert_vec(ambient.color, 0.1, 0.1, 0.1)
+    assert directional.type == "directional"
+    assert_vec(directional.color, 0.9, 0.9, 0.9)
+    assert_vec(directional.direction, 0, 0, -5)
+
+
+def test_headlight_follows_the_overridden_camera(tmp_path):
+    s = scene(tmp_path, "camera: {target: [1, 0, 0]}\n" + SPHERE, ["camera.eye=[1, 5, 5]"])
+    assert_vec(s.lights[1].direction, 0, -5, -5)
+
+
+def test_empty_lights_means_no_light(tmp_path):
+    s = scene(tmp_path, "lights: []\n" + SPHERE)
+    assert s.lights == [] and s.lights_given is True
+    assert "no lights: lit materials render black" in describe(s)
+
+
+def test_each_light_type_with_defaults(tmp_path):
+    s = scene(tmp_path, """
+lights:
+  - {type: ambient}
+  - {type: directional, direction: [-1, -1, -1], color: [0.5, 0.5, 0.5]}
+  - {type: point, position: [2, 4, 3]}
+  - {type: point, position: [0, 1, 0], attenuation: [1, 0.1, 0.01]}
+""" + SPHERE)
+    assert s.lights_given is True
+    ambient, directional, point, attenuated = s.lights
+    assert [light.type for light in s.lights] == ["ambient", "directional", "point", "point"]
+    assert_vec(ambient.color, 1, 1, 1)
+    assert_vec(directional.direction, -1, -1, -1)
+    assert_vec(directional.color, 0.5, 0.5, 0.5)
+    assert directional.position is None
+    assert_vec(point.position, 2, 4, 3)
+    assert point.direction is None
+    assert_vec(point.attenuation, 1, 0, 0)
+    assert_vec(attenuated.attenuation, 1, 0.1, 0.01)
+
+
+# --- meshes, primitives and paths -------------------------------------------------
+
+
+def test_paths_are_relative_to_the_scene_file(tmp_path, monkeypatch):
+    folder = tmp_path / "scenes"
+    write(folder, "meshes/tri.obj", TRIANGLE_OBJ)
+    write(folder, "textures/t.png", "x")
+    write(folder, "scene.yaml",
+          "objects: [{mesh: meshes/tri.obj, material: {texture: textures/t.png}}]")
+    monkeypatch.chdir(tmp_path)
+    s = load_scene("scenes/scene.yaml")
+    assert s.source == str(pathlib.Path("scenes/scene.yaml"))
+    (obj,) = s.objects
+    assert obj.mesh_path.resolve() == (folder / "meshes/tri.obj").resolve()
+    assert obj.material.texture.image.resolve() == (folder / "textures/t.png").resolve()
+    assert obj.primitive is None
+    assert isinstance(obj.mesh, meshes.Mesh) and len(obj.mesh.faces) == 1
+
+
+def test_scene_from_dict_resolves_against_base_dir(tmp_path):
+    write(tmp_path, "tri.obj", TRIANGLE_OBJ)
+    s = scene_from_dict({"objects": [{"mesh": "tri.obj"}]}, source="mem", base_dir=tmp_path)
+    assert s.source == "mem" and s.objects[0].mesh_path == tmp_path / "tri.obj"
+
+
+def test_each_obj_file_is_loaded_once(tmp_path, monkeypatch):
+    write(tmp_path, "tri.obj", TRIANGLE_OBJ)
+    calls = []
+    real = meshes.load_obj
+
+    def counting(path):
+        calls.append(path)
+        return real(path)
+
+    monkeypatch.setattr(meshes, "load_obj", counting)
+    s = scene(tmp_path, "objects: [{mesh: tri.obj}, {mesh: ./tri.obj}, {mesh: tri.obj}]")
+    assert len(calls) == 1
+    assert s.objects[0].mesh is s.objects[2].mesh
+
+
+def test_mesh_error_names_the_object(tmp_path, monkeypatch):
+    write(tmp_path, "tri.obj", TRIANGLE_OBJ)
+
+    def broken(path):
+        raise MeshError(f"{path.name}: no faces")
+
+    monkeypatch.setattr(meshes, "load_obj", broken)
+    assert error(tmp_path, "objects: [{primitive: {type: sphere}}, {mesh: tri.obj}]") == (
+        f"{src(tmp_path)}: objects[1].mesh: tri.obj: no faces")
+
+
+def test_real_primitive_gets_its_defaults(tmp_path):
+    s = scene(tmp_path, SPHERE)
+    spec = meshes.PRIMITIVES["sphere"]
+    kind, params = s.objects[0].primitive
+    assert kind == "sphere"
+    assert set(params) == set(spec.params)
+    for name, param in spec.params.items():
+        assert np.array_equal(params[name], param.default)
+    assert isinstance(s.objects[0].mesh, meshes.Mesh) and len(s.objects[0].mesh.faces) > 0
+
+
+def test_primitive_parameters_are_checked_and_filled(tmp_path, box):
+    s = scene(tmp_path, "objects: [{primitive: {type: testbox, size: 2, offset: [1, 2, 3]}}]")
+    kind, params = s.objects[0].primitive
+    assert kind == "testbox"
+    assert params["size"] == 2.0 and isinstance(params["size"], float)
+    assert params["steps"] == 4
+    assert_vec(params["offset"], 1, 2, 3)
+    assert box == [params]
+    kind, params = scene(tmp_path, "objects: [{primitive: {type: testbox}}]").objects[0].primitive
+    assert params["size"] == 1.0 and params["steps"] == 4
+    assert_vec(params["offset"], 0, 0, 0)
+
+
+@pytest.mark.parametrize("given, message", [
+    ("size: 11", "objects[0].primitive.size: must be between 0.0 and 10.0, got 11"),
+    ("size: -1", "objects[0].primitive.size: must be between 0.0 and 10.0, got -1"),
+    ("steps: 0", "objects[0].primitive.steps: must be >= 1, got 0"),
+    ("steps: 1.5", "objects[0].primitive.steps: expected an integer, got 1.5"),
+    ("offset: [0, 6, 0]", "objects[0].primitive.offset: components must be <= 5.0, got [0, 6, 0]"),
+    ("sise: 1", "objects[0].primitive.sise: unknown key; did you mean 'size'?"),
+    ("colour: 1", "objects[0].primitive.colour: unknown key; a testbox primitive takes type, size, steps, offset"),
+])
+def test_bad_primitive_parameter(tmp_path, box, given, message):
+    text = f"objects: [{{primitive: {{type: testbox, {given}}}}}]"
+    assert error(tmp_path, text) == f"{src(tmp_path)}: {message}"
+
+
+def test_unknown_primitive(tmp_path):
+    known = ", ".join(sorted(meshes.PRIMITIVES))
+    assert error(tmp_path, "objects: [{primitive: {type: zzqqx}}]") == (
+        f"{src(tmp_path)}: objects[0].primitive.type: unknown primitive 'zzqqx'; known types: {known}")
+
+
+def test_misspelt_primitive_gets_a_suggestion(tmp_path):
+    message = error(tmp_path, "objects: [{primitive: {type: sphree}}]")
+    assert message.startswith(
+        f"{src(tmp_path)}: objects[0].primitive.type: unknown primitive 'sphree'; did you mean 'sphere'? known types: ")
+
+
+def test_missing_mesh_file(tmp_path):
+    write(tmp_path, "tri.obj", TRIANGLE_OBJ)
+    assert error(tmp_path, "objects: [{mesh: tri.obj}, {mesh: meshes/x.obj}]") == (
+        f"{src(tmp_path)}: objects[1].mesh: file not found: meshes/x.obj")
+
+
+def test_missing_texture_file(tmp_path):
+    assert error(tmp_path, "objects: [{primitive: {type: sphere}, material: {texture: {image: t.png}}}]") == (
+        f"{src(tmp_path)}: objects[0].material.texture.image: file not found: t.png")
+
+
+def test_mesh_and_primitive_are_exclusive(tmp_path):
+    write(tmp_path, "tri.obj", TRIANGLE_OBJ)
+    prefix = f"{src(tmp_path)}: objects[0]: needs exactly one of 'mesh' (an OBJ file) or 'primitive', got "
+    assert error(tmp_path, "objects: [{mesh: tri.obj, primitive: {type: sphere}}]") == prefix + "both"
+    assert error(tmp_path, "objects: [{material: {}}]") == prefix + "neither"
+
+
+# --- overrides --------------------------------------------------------------------
+
+
+def test_override_forms(tmp_path):
+    s = scene(tmp_path, "camera: {fov: 30}\n" + SPHERE, [
+        "camera.fov=45",
+        "objects[0].material.diffuse=[1,0,0]",
+        "render.samples=2",
+        "image.background = [0, 0.5, 1]",
+        "lights=[]",
+    ])
+    assert s.camera.fov == 45.0
+    assert_vec(s.objects[0].material.diffuse, 1, 0, 0)
+    assert_vec(s.objects[0].material.ambient, 1, 0, 0)
+    assert s.render.samples == 2
+    assert_vec(s.image.background, 0, 0.5, 1)
+    assert s.lights == [] and s.lights_given
+
+
+def test_override_replaces_a_list_item_and_later_wins(tmp_path):
+    s = scene(tmp_path, SPHERE + "  - primitive: {type: sphere}\n", [
+        "objects[1]={primitive: {type: sphere}, material: {shading: unlit}}",
+        "camera.fov=10", "camera.fov=20",
+    ])
+    assert s.objects[1].material.shading == "unlit" and s.camera.fov == 20.0
+
+
+def test_overrides_are_validated_like_the_file(tmp_path):
+    assert error(tmp_path, SPHERE, ["camera.fov=270"]) == (
+        f"{src(tmp_path)}: camera.fov: must be between 0 and 180, got 270")
+    assert error(tmp_path, SPHERE, ["objects[0].materal={}"]) == (
+        f"{src(tmp_path)}: objects[0].materal: unknown key; did you mean 'material'?")
+
+
+def test_overrides_do_not_modify_the_callers_data(tmp_path):
+    data = {"camera": {"fov": 30}, "objects": [{"primitive": {"type": "sphere"}}]}
+    s = scene_from_dict(data, overrides=["camera.fov=45", "objects[0].material.shading=flat"])
+    assert s.camera.fov == 45.0 and s.objects[0].material.shading == "flat"
+    assert data == {"camera": {"fov": 30}, "objects": [{"primitive": {"type": "sphere"}}]}
+
+
+@pytest.mark.parametrize("override, message", [
+    ("objects[3].mesh=x.obj", "--set: objects[3].mesh: index 3 out of range: objects has 1 entry"),
+    ("lights[0].color=[1,1,1]", "--set: lights[0].color: index 0 out of range: lights has 0 entries"),
+    ("camera.fov.x=1", "--set: camera.fov.x: camera.fov is 30, not a mapping"),
+    ("camera[0]=1", "--set: camera[0]: camera is {'fov': 30}, not a list"),
+    ("objects[0].material.diffuse=[1,0,0]",
+     "--set: objects[0].material.diffuse: objects[0].material is 'shiny', not a mapping"),
+    ("camera.fov", "--set: camera.fov: expected key.path=value, e.g. camera.fov=45"),
+    ("camera..fov=1", "--set: camera..fov: not a key path; expected names and [index] joined by dots, "
+                      "e.g. objects[0].material.diffuse"),
+    ("objects[x].mesh=a", "--set: objects[x].mesh: not a key path; expected names and [index] joined by dots, "
+                          "e.g. objects[0].material.diffuse"),
+    ("camera.eye=[1, 2", "--set: camera.eye: cannot parse the value: did not find expected ',' or ']'"),
+])
+def test_bad_override(tmp_path, override, message):
+    text = "camera: {fov: 30}\nmaterials: {shiny: {}}\nobjects: [{primitive: {type: sphere}, material: shiny}]"
+    got = error(tmp_path, text, [override])
+    if "cannot parse" in message:  # the C and the pure-Python YAML parsers word it differently
+        assert got.startswith("--set: camera.eye: cannot parse the value: ")
+    else:
+        assert got == message
+
+
+# --- bad input: the file ----------------------------------------------------------
+
+
+def test_yaml_syntax_error_names_the_line(tmp_path):
+    message = error(tmp_path, "camera:\n  fov: 45\n  near: a: b\n" + SPHERE)
+    assert message in (
+        f"{src(tmp_path)}: line 3: mapping values are not allowed in this context",  # C parser
+        f"{src(tmp_path)}: line 3: mapping values are not allowed here",  # pure Python
+    )
+
+
+def test_duplicate_key_is_an_error(tmp_path):
+    assert error(tmp_path, "camera: {fov: 30}\ncamera: {fov: 40}\n" + SPHERE) == (
+        f"{src(tmp_path)}: line 2: duplicate key 'camera'")
+
+
+def test_file_errors(tmp_path):
+    assert error(tmp_path, "") == f"{src(tmp_path)}: empty scene; a scene needs at least 'objects'"
+    assert error(tmp_path, "# only a comment\n") == f"{src(tmp_path)}: empty scene; a scene needs at least 'objects'"
+    assert error(tmp_path, "- 1\n- 2\n") == f"{src(tmp_path)}: expected a mapping of scene keys, got [1, 2]"
+    with pytest.raises(SceneError) as info:
+        load_scene(tmp_path / "absent.yaml")
+    assert str(info.value) == f"{tmp_path / 'absent.yaml'}: file not found"
+
+
+def test_objects_are_required_and_non_empty(tmp_path):
+    assert error(tmp_path, "objects: []") == (
+        f"{src(tmp_path)}: objects: must be a non-empty list; a scene needs at least one object")
+    assert error(tmp_path, "camera: {fov: 30}") == (
+        f"{src(tmp_path)}: objects: required key is missing; a scene needs at least one object")
+    assert error(tmp_path, "objects: {mesh: a.obj}") == (
+        f"{src(tmp_path)}: objects: expected a list of objects, got {{'mesh': 'a.obj'}}")
+
+
+# --- bad input: values ------------------------------------------------------------
+
+
+def test_fov_out_of_range_verbatim(tmp_path):
+    assert error(tmp_path, "camera: {fov: 270}\n" + SPHERE) == (
+        f"{src(tmp_path)}: camera.fov: must be between 0 and 180, got 270")
+
+
+def test_unknown_key_with_suggestion(tmp_path):
+    text = "objects:\n  - primitive: {type: sphere}\n  - primitive: {type: sphere}\n" \
+           "  - {primitive: {type: sphere}, materal: {}}\n"
+    assert error(tmp_path, text) == f"{src(tmp_path)}: objects[2].materal: unknown key; did you mean 'material'?"
+
+
+def test_unknown_key_without_suggestion(tmp_path):
+    assert error(tmp_path, "xyzzy: 1\n" + SPHERE) == (
+        f"{src(tmp_path)}: xyzzy: unknown key; expected one of image, camera, lights, materials, objects, render")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("camera: {fov: wide}", "camera.fov: expected a number, got 'wide'"),
+    ("camera: {fov: 1e-3}", "camera.fov: expected a number, got '1e-3' (YAML reads 1e-3 as text: write 1.0e-3)"),
+    ("camera: {fov: .nan}", "camera.fov: must be finite, got nan"),
+    ("camera: {fov: 0}", "camera.fov: must be between 0 and 180, got 0"),
+    ("camera: {fov: 180}", "camera.fov: must be between 0 and 180, got 180"),
+    ("camera: {projection: fisheye}", "camera.projection: must be one of perspective, orthographic, got 'fisheye'"),
+    ("camera: {height: 0}", "camera.height: must be > 0, got 0"),
+    ("camera: {near: 0}", "camera.near: must be > 0, got 0"),
+    ("camera: {near: 5, far: 5}", "camera.far: must be greater than near (5), got 5"),
+    ("camera: {far: 0.05}", "camera.far: must be greater than near (0.1), got 0.05"),
+    ("camera: {eye: [1, 2, 3], target: [1, 2, 3]}", "camera.target: must differ from eye, got [1, 2, 3]"),
+    ("camera: {up: [0, 0, 2]}",
+     "camera.up: must not be parallel to the view direction (target - eye = [0, 0, -5]), got [0, 0, 2]"),
+    ("camera: {up: [0, 0, 0]}", "camera.up: must be non-zero, got [0, 0, 0]"),
+    ("camera: {eye: [.inf, 0, 0]}", "camera.eye: must be finite, got [inf, 0, 0]"),
+    ("camera: {eye: [0, 0]}", "camera.eye: expected a list of 3 numbers, got [0, 0]"),
+    ("camera: {eye: [0, 0, true]}", "camera.eye: expected a list of 3 numbers, got [0, 0, true]"),
+    ("camera: null", "camera: expected a mapping, got null"),
+    ("image: {width: 0}", "image.width: must be between 1 and 65536, got 0"),
+    ("image: {height: 65537}", "image.height: must be between 1 and 65536, got 65537"),
+    ("image: {width: 2.5}", "image.width: expected an integer, got 2.5"),
+    ("image: {width: true}", "image.width: expected an integer, got true"),
+    ("image: {background: [-0.1, 0, 0]}", "image.background: components must be >= 0, got [-0.1, 0, 0]"),
+    ("render: {cull: both}", "render.cull: must be one of back, front, none, got 'both'"),
+    ("render: {visibility: raytrace}", "render.visibility: must be one of zbuffer, painter, got 'raytrace'"),
+    ("render: {samples: 17}", "render.samples: must be between 1 and 16, got 17"),
+    ("render: {samples: 0}", "render.samples: must be between 1 and 16, got 0"),
+    ("render: {perspective_correct: 1}", "render.perspective_correct: expected true or false, got 1"),
+    ("render: {perspective_corect: true}", "render.perspective_corect: unknown key; did you mean 'perspective_correct'?"),
+    ("lights: [{color: [1, 1, 1]}]", "lights[0].type: required key is missing; one of ambient, directional, point"),
+    ("lights: [{type: spot}]", "lights[0].type: must be one of ambient, directional, point, got 'spot'"),
+    ("lights: [{type: ambient, direction: [0, 0, 1]}]",
+     "lights[0].direction: unknown key; an ambient light takes type, color"),
+    ("lights: [{type: directional}]",
+     "lights[0].direction: required key is missing; a directional light needs a direction"),
+    ("lights: [{type: directional, direction: [0, 0, 0]}]", "lights[0].direction: must be non-zero, got [0, 0, 0]"),
+    ("lights: [{type: point}]", "lights[0].position: required key is missing; a point light needs a position"),
+    ("lights: [{type: point, position: [0, 1, 0], attenuation: [0, 0, 0]}]",
+     "lights[0].attenuation: must not be all zero, got [0, 0, 0]"),
+    ("lights: [{type: point, position: [0, 1, 0], attenuation: [1, -1, 0]}]",
+     "lights[0].attenuation: components must be >= 0, got [1, -1, 0]"),
+    ("lights: [{type: point, position: [0, 1, 0], direction: [0, 0, 1]}]",
+     "lights[0].direction: unknown key; a point light takes type, color, position, attenuation"),
+    ("lights: {type: ambient}", "lights: expected a list of lights, got {'type': 'ambient'}"),
+    ("materials: {m: {shading: toon}}", "materials.m.shading: must be one of unlit, flat, gouraud, phong, got 'toon'"),
+    ("materials: {m: {shininess: -1}}", "materials.m.shininess: must be >= 0, got -1"),
+    ("materials: {m: {specular: -0.5}}", "materials.m.specular: must be >= 0, got -0.5"),
+    ("materials: {m: {diffuse: [1, 0, -1]}}", "materials.m.diffuse: components must be >= 0, got [1, 0, -1]"),
+    ("materials: [shiny]", "materials: expected a mapping of material names to materials, got ['shiny']"),
+])
+def test_bad_value(tmp_path, text, message):
+    assert error(tmp_path, text + "\n" + SPHERE) == f"{src(tmp_path)}: {message}"
+
+
+@pytest.mark.parametrize("transform, message", [
+    ("{translate: [.nan, 0, 0]}", "objects[0].transform.translate: must be finite, got [nan, 0, 0]"),
+    ("{rotate: [0, -.inf, 0]}", "objects[0].transform.rotate: must be finite, got [0, -inf, 0]"),
+    ("{scale: .inf}", "objects[0].transform.scale: must be finite, got inf"),
+    ("{scale: 0}", "objects[0].transform.scale: must be non-zero, got 0"),
+    ("{scale: [1, 0, 1]}", "objects[0].transform.scale: components must be non-zero, got [1, 0, 1]"),
+    ("{rotate: 30}", "objects[0].transform.rotate: expected a list of 3 numbers, got 30"),
+    ("{move: [1, 0, 0]}", "objects[0].transform.move: unknown key; expected one of translate, rotate, scale"),
+])
+def test_bad_transform(tmp_path, transform, message):
+    text = f"objects: [{{primitive: {{type: sphere}}, transform: {transform}}}]"
+    assert error(tmp_path, text) == f"{src(tmp_path)}: {message}"
+
+
+def test_unknown_material_name(tmp_path):
+    base = "objects: [{primitive: {type: sphere}, material: shinny}]\n"
+    assert error(tmp_path, base + "materials: {shiny: {}, matte: {}}") == (
+        f"{src(tmp_path)}: objects[0].material: unknown material 'shinny'; "
+        "did you mean 'shiny'? known materials: shiny, matte")
+    assert error(tmp_path, base + "materials: {matte: {}}") == (
+        f"{src(tmp_path)}: objects[0].material: unknown material 'shinny'; known materials: matte")
+    assert error(tmp_path, base) == (
+        f"{src(tmp_path)}: objects[0].material: unknown material 'shinny'; the scene defines no materials")
+
+
+def test_integral_float_is_an_integer(tmp_path):
+    s = scene(tmp_path, "image: {width: 100.0}\nrender: {samples: 2.0}\n" + SPHERE)
+    assert s.image.width == 100 and type(s.image.width) is int
+    assert s.render.samples == 2 and type(s.render.samples) is int
+
+
+def test_large_values_stay_one_line(tmp_path):
+    message = error(tmp_path, "camera: {fov: \"" + "x\\n" * 200 + "\"}\n" + SPHERE)
+    assert message.startswith(f"{src(tmp_path)}: camera.fov: expected a number, got 'x\\nx")
+    assert message.endswith("...") and len(message) < len(src(tmp_path)) + 120
+
+
+# --- describe ---------------------------------------------------------------------
+
+
+def test_describe(tmp_path):
+    write(tmp_path, "meshes/tri.obj", TRIANGLE_OBJ)
+    write(tmp_path, "t.png", "x")
+    s = scene(tmp_path, """
+lights: [{type: ambient}, {type: point, position: [0, 1, 0]}, {type: point, position: [1, 1, 0]}]
+materials: {shiny: {shading: gouraud}}
+render: {samples: 2}
+objects:
+  - {mesh: meshes/tri.obj, material: shiny}
+  - {primitive: {type: sphere}, material: {shading: unlit, texture: t.png}}
+""")
+    triangles = len(s.objects[1].mesh.faces)
+    assert describe(s) == [
+        "image: 640 x 480",
+        "camera: perspective, fov 60 degrees",
+        "lights: 1 ambient, 2 point",
+        "objects[0]: mesh meshes/tri.obj, 1 triangle, gouraud shading (material shiny), no texture",
+        f"objects[1]: primitive sphere, {triangles} triangles, unlit shading, texture t.png",
+        "render: zbuffer, cull back, perspective-correct, 2x2 samples per pixel",
+    ]
+
+
+def test_describe_headlight_and_orthographic(tmp_path):
+    lines = describe(scene(tmp_path, "camera: {projection: orthographic, height: 3}\n" + SPHERE))
+    assert lines[1] == "camera: orthographic, height 3"
+    assert lines[2] == "lights: headlight (1 ambient, 1 directional)"
+
+
+def test_validated_numbers_are_finite_floats(tmp_path):
+    s = scene(tmp_path, "camera: {fov: 45, near: 1, far: 10}\n" + SPHERE)
+    assert all(isinstance(x, float) and math.isfinite(x) for x in (s.camera.fov, s.camera.near, s.camera.far))
