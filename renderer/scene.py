@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import pathlib
 from dataclasses import dataclass, field
 
@@ -271,6 +272,18 @@ class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
                         None, None, f"duplicate key {_show(key)}", key_node.start_mark
                     )
         return super().construct_mapping(node, deep)
+
+
+# YAML 1.1 (PyYAML) reads 1e-3 and 1e6 as text; scenes mean numbers, as YAML 1.2 does.
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^[-+]?(?:[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                  |[0-9][0-9_]*[eE][-+]?[0-9]+
+                  |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                  |\.(?:inf|Inf|INF))$
+                  |^\.(?:nan|NaN|NAN)$""", re.X),
+    list("-+0123456789."),
+)
 
 
 def _parse_yaml(text, source):

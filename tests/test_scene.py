@@ -511,7 +511,6 @@ def test_unknown_key_without_suggestion(tmp_path):
 
 @pytest.mark.parametrize("text, message", [
     ("camera: {fov: wide}", "camera.fov: expected a number, got 'wide'"),
-    ("camera: {fov: 1e-3}", "camera.fov: expected a number, got '1e-3' (YAML reads 1e-3 as text: write 1.0e-3)"),
     ("camera: {fov: .nan}", "camera.fov: must be finite, got nan"),
     ("camera: {fov: 0}", "camera.fov: must be between 0 and 180, got 0"),
     ("camera: {fov: 180}", "camera.fov: must be between 0 and 180, got 180"),
@@ -635,3 +634,11 @@ def test_describe_headlight_and_orthographic(tmp_path):
 def test_validated_numbers_are_finite_floats(tmp_path):
     s = scene(tmp_path, "camera: {fov: 45, near: 1, far: 10}\n" + SPHERE)
     assert all(isinstance(x, float) and math.isfinite(x) for x in (s.camera.fov, s.camera.near, s.camera.far))
+
+
+def test_exponent_numbers_without_a_dot_are_numbers(tmp_path):
+    """YAML 1.1 would read 1e-3 as text; scenes read it as the number YAML 1.2 means."""
+    loaded = scene(tmp_path, "camera: {near: 1e-3, far: 1e6}\nobjects:\n"
+                   "  - primitive: {type: sphere}\n")
+    assert loaded.camera.near == 1e-3
+    assert loaded.camera.far == 1e6

@@ -9,10 +9,12 @@ One triangle is drawn as the classic scanline rasteriser draws it:
    per-pixel increment d/dx.
 
 Pixel centres sit at (i + 0.5, j + 0.5). The fill rule is the top-left rule: a scanline
-j is covered when y_top <= j + 0.5 < y_bottom, a pixel when x_L <= i + 0.5 < x_R. A
-centre exactly on an edge shared by two triangles is therefore drawn by exactly one of
-them: the edge is the right edge of one and the left edge of the other, and both compute
-its x from the same top vertex, slope and number of steps, so bit for bit the same value.
+j is covered when y_top <= j + 0.5 < y_bottom, a pixel when x_L <= i + 0.5 < x_R. The
+walked x of an edge is within rounding of the true edge, so the pixels at the ends of a
+span are settled by the edge's own edge function, evaluated at their centres: a centre
+exactly on an edge shared by two triangles is on the left edge of one (in) and the right
+edge of the other (out), whatever the rounding of the slopes, so a closed mesh has no
+cracks and no pixel drawn twice.
 
 Interpolants are planes over the screen: f(x, y) = f_a + df/dx (x - x_a) + df/dy (y - y_a)
 with gradients from the triangle's three vertices. Depth is z/w (NDC depth, linear in
@@ -22,7 +24,7 @@ polygon texture mapping and shading", 1991). With ``perspective_correct: false``
 arrive undivided and are used as interpolated (affine).
 
 The scene's choices (the shading kinds present, perspective or affine, z-buffer or
-painter) arrive as literal arguments, so each scene gets a kernel compiled with exactly
+painter) are closure constants of the kernel, so each scene gets one compiled with exactly
 the branches it uses (see renderer/variants.py).
 """
 import functools
@@ -50,6 +52,26 @@ def _kind(mode):
     if mode == PHONG:
         return 2
     return 0
+
+
+@njit(cache=True)
+def first_centre_at_or_after(v):
+    """The smallest integer n with n + 0.5 >= v: the first pixel row (or column) whose
+    centre is not before coordinate v. ceil(v - 0.5) up to its rounding, then made exact
+    by comparing with the centre itself (n + 0.5 is exact)."""
+    n = int(math.ceil(v - 0.5))
+    if n - 0.5 >= v:
+        n -= 1
+    elif n + 0.5 < v:
+        n += 1
+    return n
+
+
+@njit(cache=True)
+def edge_value(px, py, qx, qy, x, y):
+    """The edge function of the edge from P (top) to Q (below it) at (x, y): positive to
+    its right on screen (y down), zero on it. The exact arbiter of a span's ends."""
+    return (x - px) * (qy - py) - (y - py) * (qx - px)
 
 
 @functools.lru_cache(maxsize=None)
@@ -103,8 +125,8 @@ def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
                 area2 = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
                 if abs(area2) < MIN_SCREEN_AREA:
                     continue
-                j_first = max(int(math.ceil(ay - 0.5)), y0)
-                j_end = min(int(math.ceil(cy - 0.5)), y1)
+                j_first = max(first_centre_at_or_after(ay), y0)
+                j_end = min(first_centre_at_or_after(cy), y1)
                 if j_first >= j_end:
                     continue
 
@@ -133,7 +155,7 @@ def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
                 long_left = area2 > 0.0
                 s_ac = e2x / e2y
                 x_ac = ax + (j_first + 0.5 - ay) * s_ac
-                j_mid = int(math.ceil(by - 0.5))
+                j_mid = first_centre_at_or_after(by)
                 s_ab = 0.0
                 x_ab = 0.0
                 if j_first < j_mid:
@@ -154,13 +176,40 @@ def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
                     else:
                         x_short = x_bc
                         x_bc += s_bc
+                    # The edges of this row, top vertex first: long a-c, short a-b or b-c.
+                    if j < j_mid:
+                        spx, spy, sqx, sqy = ax, ay, bx, by
+                    else:
+                        spx, spy, sqx, sqy = bx, by, cx, cy
                     if long_left:
                         xl, xr = x_ac, x_short
+                        lpx, lpy, lqx, lqy = ax, ay, cx, cy
+                        rpx, rpy, rqx, rqy = spx, spy, sqx, sqy
                     else:
                         xl, xr = x_short, x_ac
+                        lpx, lpy, lqx, lqy = spx, spy, sqx, sqy
+                        rpx, rpy, rqx, rqy = ax, ay, cx, cy
                     x_ac += s_ac
-                    i_first = max(int(math.ceil(xl - 0.5)), 0)
-                    i_end = min(int(math.ceil(xr - 0.5)), width)
+                    # The walked x is within rounding of the edge; the edge functions
+                    # settle the end pixels exactly: a centre on a left edge is in
+                    # (value >= 0), one on a right edge is out (value < 0 is in).
+                    yc = j + 0.5
+                    # Both edge functions are monotonic in x along the row, so the steps
+                    # end; the estimates are clamped to the image first (the scissor).
+                    i_first = min(max(first_centre_at_or_after(max(xl, -1.0)), 0), width)
+                    while i_first > 0 and edge_value(lpx, lpy, lqx, lqy, i_first - 0.5,
+                                                     yc) >= 0.0:
+                        i_first -= 1
+                    while i_first < width and edge_value(lpx, lpy, lqx, lqy, i_first + 0.5,
+                                                         yc) < 0.0:
+                        i_first += 1
+                    i_end = min(max(first_centre_at_or_after(min(xr, width + 1.0)), 0), width)
+                    while i_end > i_first and edge_value(rpx, rpy, rqx, rqy, i_end - 0.5,
+                                                         yc) >= 0.0:
+                        i_end -= 1
+                    while i_end < width and edge_value(rpx, rpy, rqx, rqy, i_end + 0.5,
+                                                       yc) < 0.0:
+                        i_end += 1
                     if i_first >= i_end:
                         continue
                     # The span: interpolants at its first pixel centre, then d/dx steps.
