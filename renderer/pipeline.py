@@ -144,9 +144,10 @@ def render(scene, threads=None, stats=None):
     t1 = time.perf_counter()
 
     band_start, band_tris = bands.bin_triangles(screen, tris, bh)
-    colour = np.empty((bh, bw, 3), np.float32)
-    colour[:] = np.asarray(scene.image.background, dtype=np.float32)
-    depth = (np.full((bh, bw), np.inf) if variant.zbuffer else np.zeros((1, 1)))
+    colour = np.empty((bh, bw, 3), np.float32)   # cleared band by band in the threads
+    depth = np.empty((bh, bw)) if variant.zbuffer else np.zeros((1, 1))
+    background = np.asarray(scene.image.background, dtype=np.float64)
+    image = np.empty((height, width, 3), np.uint8)
     t2 = time.perf_counter()
 
     n_bands = band_start.shape[0] - 1
@@ -154,24 +155,26 @@ def render(scene, threads=None, stats=None):
     counts = np.zeros((threads, 2), np.int64)
     kernel = scanline.raster_kernel(*variant.raster_flags())
 
-    def run(k):
+    def draw(k):
         own = np.arange(k, n_bands, threads, dtype=np.int64)
-        kernel(own, band_start, band_tris, screen, sattrs, tris, tri_colour,
-                              tri_mat, materials, colour, depth, eye, view_dir, ortho,
-                              ambient, dirlights, ptlights, counts[k])
+        scanline.clear_bands(own, colour, depth, background, variant.zbuffer)
+        kernel(own, band_start, band_tris, screen, sattrs, tris, tri_colour, tri_mat,
+               materials, colour, depth, eye, view_dir, ortho, ambient, dirlights,
+               ptlights, counts[k])
+
+    def output(k):
+        rows = np.linspace(0, height, threads + 1).astype(np.int64)
+        resolve.resolve_rows(colour, s, image, rows[k], rows[k + 1])
 
     if threads == 1:
-        run(0)
+        draw(0)
+        t3 = time.perf_counter()
+        output(0)
     else:
-        run_first = np.zeros(0, np.int64)  # compile (or load) before the threads start
-        kernel(run_first, band_start, band_tris, screen, sattrs, tris,
-                              tri_colour, tri_mat, materials, colour, depth, eye, view_dir,
-                              ortho, ambient, dirlights, ptlights, counts[0])
         with ThreadPoolExecutor(threads) as pool:
-            list(pool.map(run, range(threads)))
-    t3 = time.perf_counter()
-
-    image = resolve.resolve(colour, s)
+            list(pool.map(draw, range(threads)))
+            t3 = time.perf_counter()
+            list(pool.map(output, range(threads)))
     t4 = time.perf_counter()
     if stats is not None:
         names = geometry.STAT_NAMES

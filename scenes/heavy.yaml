@@ -1,7 +1,7 @@
 # The heavy benchmark scene: 1920x1080, a torus knot of 104,000 triangles, per-pixel
 # Phong shading, two lights (plus ambient).
 image: {width: 1920, height: 1080, background: [0.05, 0.05, 0.08]}
-camera: {eye: [0, 0, 4.6], target: [0, 0, 0], fov: 45}
+camera: {eye: [0, 0, 6.2], target: [0, 0, 0], fov: 45}
 lights:
   - {type: ambient, color: [0.08, 0.08, 0.08]}
   - {type: directional, direction: [-1, -1, -1], color: [0.9, 0.85, 0.8]}

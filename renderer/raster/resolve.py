@@ -10,14 +10,19 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, nogil=True)
 def resolve(colour, s):
     """colour : (H * s, W * s, 3) float32 samples -> (H, W, 3) uint8 pixels."""
-    h = colour.shape[0] // s
-    w = colour.shape[1] // s
-    out = np.empty((h, w, 3), np.uint8)
+    out = np.empty((colour.shape[0] // s, colour.shape[1] // s, 3), np.uint8)
+    resolve_rows(colour, s, out, 0, out.shape[0])
+    return out
+
+
+@njit(cache=True, nogil=True)
+def resolve_rows(colour, s, out, j0, j1):
+    """Resolve the output rows [j0, j1) of ``out`` (H, W, 3) uint8 from ``colour``."""
+    w = out.shape[1]
     scale = 1.0 / (s * s)
-    for j in range(h):
+    for j in range(j0, j1):
         for i in range(w):
             for c in range(3):
                 acc = 0.0
@@ -30,4 +35,3 @@ def resolve(colour, s):
                             v = 1.0
                         acc += v
                 out[j, i, c] = np.uint8(np.floor(255.0 * (acc * scale) + 0.5))
-    return out

@@ -74,6 +74,22 @@ def edge_value(px, py, qx, qy, x, y):
     return (x - px) * (qy - py) - (y - py) * (qx - px)
 
 
+@njit(cache=True, nogil=True)
+def clear_bands(bands, colour, depth, background, zbuffer):
+    """Clear the rows of each band in ``bands``: colour to ``background`` (3,) float64,
+    depth (when ``zbuffer``) to +inf. Run by each thread on its own bands before it
+    draws them, so clearing is parallel and leaves the rows in cache."""
+    height, width = colour.shape[0], colour.shape[1]
+    for b in bands:
+        for j in range(b * BAND_ROWS, min((b + 1) * BAND_ROWS, height)):
+            for i in range(width):
+                colour[j, i, 0] = background[0]
+                colour[j, i, 1] = background[1]
+                colour[j, i, 2] = background[2]
+                if zbuffer:
+                    depth[j, i] = np.inf
+
+
 @functools.lru_cache(maxsize=None)
 def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
     """The band kernel of one variant, compiled with its flags as constants.
