@@ -70,7 +70,8 @@ def normalize3(x, y, z):
     n = math.sqrt(x * x + y * y + z * z)
     if n < MIN_NORMAL_LENGTH:
         return 0.0, 0.0, 0.0
-    return x / n, y / n, z / n
+    inv = 1.0 / n
+    return x * inv, y * inv, z * inv
 
 
 @njit(cache=True)
@@ -121,7 +122,10 @@ def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptl
         ey = ptlights[k, 1] - py
         ez = ptlights[k, 2] - pz
         dist = math.sqrt(ex * ex + ey * ey + ez * ez)
-        lx, ly, lz = normalize3(ex, ey, ez)
+        if dist < MIN_NORMAL_LENGTH:
+            lx = ly = lz = 0.0  # the light at the surface point: no direction, no light
+        else:
+            lx, ly, lz = ex / dist, ey / dist, ez / dist
         d, s = _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular)
         att = 1.0 / (ptlights[k, 6] + ptlights[k, 7] * dist + ptlights[k, 8] * dist * dist)
         cr, cg, cb = ptlights[k, 3] * att, ptlights[k, 4] * att, ptlights[k, 5] * att
