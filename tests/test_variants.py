@@ -1,0 +1,86 @@
+"""Kernel variants: a scene compiles and runs only what it uses, and kernels are cached."""
+import os
+import subprocess
+import sys
+
+import pytest
+
+from renderer import scene as scene_mod, variants
+
+
+def make(objects, lights=None, **render):
+    data = {"objects": objects, "render": render}
+    if lights is not None:
+        data["lights"] = lights
+    return scene_mod.scene_from_dict(data)
+
+
+def ball(shading, **material):
+    return {"primitive": {"type": "sphere", "segments": 8, "rings": 4},
+            "material": {"shading": shading, **material}}
+
+
+def test_flat_scene_has_no_per_pixel_stage():
+    v = variants.variant_for(make([ball("flat")]))
+    assert v.has_flat and not v.has_pixel and not v.has_vcolor
+    assert v.n_attr == 0
+    assert not any("per-pixel" in line for line in v.describe())
+
+
+def test_no_lights_means_no_normals_interpolated():
+    v = variants.variant_for(make([ball("phong"), ball("gouraud")], lights=[]))
+    assert not v.has_pixel and not v.has_vcolor and not v.has_flat
+    assert v.n_attr == 0
+
+
+def test_ambient_only_lit_material_is_a_constant_colour():
+    s = make([ball("phong", diffuse=[0.5, 0.5, 0.5])],
+             lights=[{"type": "ambient", "color": [0.2, 0.4, 0.6]}])
+    (mode, colour), = variants.effective_modes(s)
+    assert mode == "unlit"
+    assert colour == pytest.approx([0.1, 0.2, 0.3])
+
+
+def test_phong_needs_positions_only_for_point_lights_or_perspective_specular():
+    directional = [{"type": "directional", "direction": [0, 0, -1]}]
+    point = [{"type": "point", "position": [0, 0, 3]}]
+    assert not variants.variant_for(make([ball("phong")], directional)).need_pos
+    assert variants.variant_for(make([ball("phong", specular=0.5)], directional)).need_pos
+    assert variants.variant_for(make([ball("phong")], point)).need_pos
+    ortho = make([ball("phong", specular=0.5)], directional)
+    ortho.camera.projection = "orthographic"
+    assert not variants.variant_for(ortho).need_pos
+
+
+def test_render_settings_become_flags():
+    v = variants.variant_for(make([ball("gouraud")], visibility="painter",
+                                  perspective_correct=False))
+    assert v.has_vcolor and not v.zbuffer and not v.perspective_correct
+    assert v.n_attr == 3
+
+
+SCENE = """\
+image: {width: 32, height: 24}
+objects:
+  - primitive: {type: sphere, segments: 8, rings: 4}
+    material: {shading: gouraud}
+"""
+
+
+def test_second_process_loads_kernels_from_the_disk_cache(tmp_path):
+    """Run `scanline render` twice with a fresh Numba cache: the first run compiles and
+    saves, the second loads every kernel and compiles nothing."""
+    path = tmp_path / "s.yaml"
+    path.write_text(SCENE)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), NUMBA_DEBUG_CACHE="1")
+
+    def run():
+        return subprocess.run([sys.executable, "-m", "cli.main", "render", str(path), "-o",
+                               str(tmp_path / "s.png")], env=env, capture_output=True,
+                              text=True, check=True).stdout
+
+    first = run()
+    second = run()
+    assert "data saved" in first
+    assert "data saved" not in second
+    assert "data loaded" in second
