@@ -17,7 +17,8 @@ takes the raw value and its key path and returns a dataclass, or raises ``_Inval
 ``{key: checker(value, where)}`` read by ``_fields``; the defaults live in the dataclasses.
 
 This module runs on every ``scanline render``, so it imports only light modules;
-``renderer.meshes`` (and trimesh behind it) is imported when the first mesh is needed.
+``renderer.meshes`` is imported when the first mesh is needed (trimesh only when a mesh
+file other than OBJ is read).
 """
 from __future__ import annotations
 
@@ -667,14 +668,14 @@ def _render(node, path):
 
 
 def _meshes_module():
-    """``renderer.meshes``, imported on first use (it brings trimesh)."""
+    """``renderer.meshes``, imported on first use (it imports trimesh only for non-OBJ files)."""
     from . import meshes
 
     return meshes
 
 
 def _load_meshes(objects):
-    """Load each distinct OBJ file once and build each primitive; a MeshError names the key."""
+    """Load each distinct mesh file once and build each primitive; a MeshError names the key."""
     meshes = _meshes_module()
     cache = {}
     for obj in objects:
@@ -682,7 +683,7 @@ def _load_meshes(objects):
             where, cache_key = f"{obj.key}.mesh", obj.mesh_path.resolve()
             try:
                 if cache_key not in cache:
-                    cache[cache_key] = meshes.load_obj(obj.mesh_path)
+                    cache[cache_key] = meshes.load_mesh(obj.mesh_path)
             except MeshError as err:
                 raise _Invalid(where, _one_line(str(err))) from None
             obj.mesh = cache[cache_key]
