@@ -570,7 +570,7 @@ def _object(node, key, base_dir, materials):
     _known_keys(node, key, checkers)
     if ("mesh" in node) == ("primitive" in node):
         which = "both" if "mesh" in node else "neither"
-        raise _Invalid(key, f"needs exactly one of 'mesh' (an OBJ file) or 'primitive', got {which}")
+        raise _Invalid(key, f"needs exactly one of 'mesh' (a mesh file) or 'primitive', got {which}")
     fields = _fields(node, key, checkers)
     return SceneObject(
         key=key,

@@ -387,7 +387,7 @@ def test_missing_texture_file(tmp_path):
 
 def test_mesh_and_primitive_are_exclusive(tmp_path):
     write(tmp_path, "tri.obj", TRIANGLE_OBJ)
-    prefix = f"{src(tmp_path)}: objects[0]: needs exactly one of 'mesh' (an OBJ file) or 'primitive', got "
+    prefix = f"{src(tmp_path)}: objects[0]: needs exactly one of 'mesh' (a mesh file) or 'primitive', got "
     assert error(tmp_path, "objects: [{mesh: tri.obj, primitive: {type: sphere}}]") == prefix + "both"
     assert error(tmp_path, "objects: [{material: {}}]") == prefix + "neither"
 
