@@ -389,7 +389,7 @@ class GLRenderer:
         perspective_correct = bool(scene.render.perspective_correct)
         ambient, dirlights, ptlights = shading.light_tables(scene.lights)
         materials = pipeline._material_table(scene)
-        pos, nrm, vert_mat, faces, face_mat = pipeline._gather(scene)
+        pos, nrm, _uvs, _tangents, vert_mat, faces, face_mat = pipeline._gather(scene)
 
         if scene.render.visibility == "painter":
             # Eye-space depth of each centroid, farthest first, stably (ties: file order).

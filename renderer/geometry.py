@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from . import shading
-from .shading import MAT_DIFFUSE, MAT_MODE, FLAT, GOURAUD, PHONG, UNLIT
+from .shading import MAT_DIFFUSE, MAT_MODE, FLAT, GOURAUD, MATCAP, PHONG, PHONG_MAP, UNLIT
 from .tolerances import GUARD_BAND
 
 # Culling modes.
@@ -64,41 +64,49 @@ def _outcode(c, g):
 
 
 @njit(cache=True)
-def vertex_attributes(pos, nrm, vert_mat, materials, eye, view_dir, ortho,
-                      ambient, dirlights, ptlights, n_attr, need_pos):
-    """Per-vertex attributes that the rasteriser interpolates.
+def vertex_attributes(pos, nrm, uvs, tangents, vert_mat, materials, eye, view_dir, ortho,
+                      ambient, dirlights, ptlights, col_d, col_s, uv, normal, wpos, tangent,
+                      size):
+    """Per-vertex attributes that the rasteriser interpolates, in the variant's Layout.
 
-    pos, nrm : (V, 3) float64 world positions and unit world normals
+    pos, nrm : (V, 3) float64 world positions and world normals
+    uvs      : (V, 2) float64 texture coordinates (zeros where a mesh has none)
+    tangents : (V, 4) float64 world tangents and handedness (unused unless ``tangent``)
     vert_mat : (V,) int32 material row of each vertex
-    Returns (V, n_attr) float64. Slots 0-2 hold the unit normal of a ``phong`` vertex or
-    the lit colour D + S of a ``gouraud`` vertex; slots 3-5 the world position of a
-    ``phong`` vertex when ``need_pos`` (point lights or a perspective specular).
+    col_d ... tangent : slot offsets of the Layout (-1 absent); size : slots per vertex
+    Returns (V, size) float64: a ``gouraud`` vertex gets its lit colour (D and S apart
+    when ``col_s`` is present, else D + S), a per-pixel vertex its unit normal, position
+    and tangent; every vertex its UVs.
     """
     nv = pos.shape[0]
-    out = np.zeros((nv, n_attr))
-    if n_attr == 0:
+    out = np.zeros((nv, size))
+    if size == 0:
         return out
     for i in range(nv):
         mat = materials[vert_mat[i]]
         mode = int(mat[MAT_MODE])
-        if mode == PHONG:
-            nx, ny, nz = shading.normalize3(nrm[i, 0], nrm[i, 1], nrm[i, 2])
-            out[i, 0] = nx
-            out[i, 1] = ny
-            out[i, 2] = nz
-            if need_pos:
-                out[i, 3] = pos[i, 0]
-                out[i, 4] = pos[i, 1]
-                out[i, 5] = pos[i, 2]
-        elif mode == GOURAUD:
+        if uv >= 0:
+            out[i, uv] = uvs[i, 0]
+            out[i, uv + 1] = uvs[i, 1]
+        if mode == GOURAUD and col_d >= 0:
             px, py, pz = pos[i, 0], pos[i, 1], pos[i, 2]
             nx, ny, nz = shading.normalize3(nrm[i, 0], nrm[i, 1], nrm[i, 2])
             vx, vy, vz = shading.view_vector(px, py, pz, eye, view_dir, ortho)
             dr, dg, db, sr, sg, sb = shading.light_terms(
                 px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights)
-            out[i, 0] = dr + sr
-            out[i, 1] = dg + sg
-            out[i, 2] = db + sb
+            if col_s >= 0:
+                out[i, col_d], out[i, col_d + 1], out[i, col_d + 2] = dr, dg, db
+                out[i, col_s], out[i, col_s + 1], out[i, col_s + 2] = sr, sg, sb
+            else:
+                out[i, col_d], out[i, col_d + 1], out[i, col_d + 2] = dr + sr, dg + sg, db + sb
+        elif (mode == PHONG or mode == PHONG_MAP or mode == MATCAP) and normal >= 0:
+            nx, ny, nz = shading.normalize3(nrm[i, 0], nrm[i, 1], nrm[i, 2])
+            out[i, normal], out[i, normal + 1], out[i, normal + 2] = nx, ny, nz
+            if wpos >= 0:
+                out[i, wpos], out[i, wpos + 1], out[i, wpos + 2] = pos[i, 0], pos[i, 1], pos[i, 2]
+            if tangent >= 0:
+                for k in range(4):
+                    out[i, tangent + k] = tangents[i, k]
     return out
 
 
@@ -124,7 +132,7 @@ def _keep(area2, cull):
 
 @njit(cache=True)
 def _face_colour(p0, p1, p2, mat, eye, view_dir, ortho, ambient, dirlights, ptlights):
-    """Flat shading: one evaluation at the centroid with the face normal."""
+    """Flat shading: one evaluation at the centroid with the face normal; (D, S)."""
     cx = (p0[0] + p1[0] + p2[0]) / 3.0
     cy = (p0[1] + p1[1] + p2[1]) / 3.0
     cz = (p0[2] + p1[2] + p2[2]) / 3.0
@@ -132,9 +140,8 @@ def _face_colour(p0, p1, p2, mat, eye, view_dir, ortho, ambient, dirlights, ptli
     bx, by, bz = p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]
     nx, ny, nz = shading.normalize3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
     vx, vy, vz = shading.view_vector(cx, cy, cz, eye, view_dir, ortho)
-    dr, dg, db, sr, sg, sb = shading.light_terms(
-        cx, cy, cz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights)
-    return dr + sr, dg + sg, db + sb
+    return shading.light_terms(cx, cy, cz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights,
+                               ptlights)
 
 
 @functools.lru_cache(maxsize=None)
@@ -152,7 +159,8 @@ def clip_kernel(HAS_FLAT):
         cull      : CULL_NONE | CULL_BACK | CULL_FRONT (screen-space winding, CCW is front)
 
         Returns tris (T, 3) int32 indexing the vertex list ``clip`` followed by ``new_clip``,
-        tri_colour (T, 3) float32 (the colour of flat and unlit triangles), tri_mat (T,) int32,
+        tri_colour (T, 6) float32 (the light D and S of flat triangles, the colour of unlit
+        ones in D), tri_mat (T,) int32,
         new_clip (K, 4), new_attrs (K, A) and the STAT_* counters (8,) int64.
         """
         nf = faces.shape[0]
@@ -191,7 +199,7 @@ def clip_kernel(HAS_FLAT):
 
         cap = n_keep + n_clip * (_MAX_POLY - 2)
         tris = np.zeros((cap, 3), np.int32)
-        tri_colour = np.zeros((cap, 3), np.float32)
+        tri_colour = np.zeros((cap, 6), np.float32)
         tri_mat = np.zeros(cap, np.int32)
         new_clip = np.zeros((n_clip * _MAX_POLY, 4))
         new_attrs = np.zeros((n_clip * _MAX_POLY, na))
@@ -207,10 +215,11 @@ def clip_kernel(HAS_FLAT):
             i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
             m = face_mat[f]
             mode = int(materials[m, MAT_MODE])
-            cr = cg = cb = 0.0
+            cr = cg = cb = sr = sg = sb = 0.0
             if HAS_FLAT and mode == FLAT:
-                cr, cg, cb = _face_colour(pos[i0], pos[i1], pos[i2], materials[m], eye,
-                                          view_dir, ortho, ambient, dirlights, ptlights)
+                cr, cg, cb, sr, sg, sb = _face_colour(pos[i0], pos[i1], pos[i2], materials[m],
+                                                      eye, view_dir, ortho, ambient,
+                                                      dirlights, ptlights)
             elif mode == UNLIT:
                 cr = materials[m, MAT_DIFFUSE]
                 cg = materials[m, MAT_DIFFUSE + 1]
@@ -218,6 +227,7 @@ def clip_kernel(HAS_FLAT):
             if cls[f] == 1:
                 tris[nt, 0], tris[nt, 1], tris[nt, 2] = i0, i1, i2
                 tri_colour[nt, 0], tri_colour[nt, 1], tri_colour[nt, 2] = cr, cg, cb
+                tri_colour[nt, 3], tri_colour[nt, 4], tri_colour[nt, 5] = sr, sg, sb
                 tri_mat[nt] = m
                 nt += 1
                 continue
@@ -279,6 +289,7 @@ def clip_kernel(HAS_FLAT):
                 tris[nt, 1] = nv + base + a
                 tris[nt, 2] = nv + base + a + 1
                 tri_colour[nt, 0], tri_colour[nt, 1], tri_colour[nt, 2] = cr, cg, cb
+                tri_colour[nt, 3], tri_colour[nt, 4], tri_colour[nt, 5] = sr, sg, sb
                 tri_mat[nt] = m
                 nt += 1
                 stats[STAT_FROM_CLIP] += 1

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import geometry, shading, transforms, variants
+from . import geometry, lightmaps, shading, tangents, textures, transforms, variants
 from .raster import bands, resolve, scanline
 from .tolerances import BAND_ROWS
 
@@ -52,38 +52,57 @@ def default_threads():
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
 
 
-def _gather(scene, model_override=None):
+def _gather(scene, need_tangent=False):
     """Concatenate every object into world-space arrays.
 
-    Returns pos (V, 3), nrm (V, 3), vert_mat (V,) int32, faces (F, 3) int32,
-    face_mat (F,) int32.
+    Returns pos (V, 3), nrm (V, 3), uvs (V, 2) (zeros for meshes without), tangents
+    (V, 4) (world tangent and handedness, zeros unless ``need_tangent``), vert_mat (V,)
+    int32, faces (F, 3) int32, face_mat (F,) int32.
     """
-    pos, nrm, vmat, faces, fmat = [], [], [], [], []
+    pos, nrm, uvs, tans, vmat, faces, fmat = [], [], [], [], [], [], []
     offset = 0
     for index, obj in enumerate(scene.objects):
         mesh = obj.mesh
         t = obj.transform
         model = transforms.model_matrix(t.translate, t.rotate, t.scale)
+        linear = np.identity(4)
+        linear[:3, :3] = model[:3, :3]
         normal = np.identity(4)
         normal[:3, :3] = transforms.normal_matrix(model)
-        normal[:3, 3] = 0.0
         positions = np.ascontiguousarray(mesh.positions, dtype=np.float64)
+        nv = positions.shape[0]
         pos.append(transform_points(positions, model, 3))
         normals = transform_points(np.ascontiguousarray(mesh.normals, dtype=np.float64),
                                    normal, 3)
         mesh_faces = mesh.faces.astype(np.int32)
+        flip = -1.0 if obj.inside_out else 1.0
         if obj.inside_out:
             # Seen from inside: the inner side becomes the front, lit from within.
             normals = -normals
             mesh_faces = mesh_faces[:, ::-1]
         nrm.append(normals)
-        nv = positions.shape[0]
+        uv = mesh.uvs if mesh.uvs is not None else np.zeros((nv, 2))
+        uvs.append(np.asarray(uv, dtype=np.float64))
+        tangent = np.zeros((nv, 4))
+        if need_tangent and mesh.uvs is not None and _needs_tangents(obj.material):
+            local = tangents.vertex_tangents(positions, mesh.normals, mesh.uvs, mesh.faces)
+            tangent[:, :3] = transform_points(np.ascontiguousarray(local[:, :3]), linear, 3)
+            # A mirroring model matrix (or an inside-out object) flips the bitangent.
+            tangent[:, 3] = local[:, 3] * np.sign(np.linalg.det(model[:3, :3])) * flip
+        tans.append(tangent)
         vmat.append(np.full(nv, index, np.int32))
         faces.append(mesh_faces + offset)
         fmat.append(np.full(mesh.faces.shape[0], index, np.int32))
         offset += nv
-    return (np.concatenate(pos), np.concatenate(nrm), np.concatenate(vmat),
+    return (np.concatenate(pos), np.concatenate(nrm), np.concatenate(uvs),
+            np.concatenate(tans), np.concatenate(vmat),
             np.ascontiguousarray(np.concatenate(faces)), np.concatenate(fmat))
+
+
+def _needs_tangents(material):
+    normal_map = getattr(material, "normal_map", None)
+    return (getattr(material, "bump_map", None) is not None
+            or (normal_map is not None and normal_map.space == "tangent"))
 
 
 def _material_table(scene):
@@ -94,6 +113,54 @@ def _material_table(scene):
         if colour is not None:
             row[shading.MAT_DIFFUSE:shading.MAT_DIFFUSE + 3] = colour
     return table
+
+
+def _load(spec, wrap=None):
+    return textures.load_texture(spec.image, spec.filter, wrap or spec.wrap, spec.scale)
+
+
+def _texture_pack(scene, table, view_rot, ambient, dirlights):
+    """Load (or compute) every texture the scene's materials use and pack them.
+
+    Fills the texture columns of the material ``table`` with indices into the pack;
+    phong maps are computed here from the material and the scene's lights.
+    """
+    found = []
+
+    def add(texture):
+        found.append(texture)
+        return float(len(found) - 1)
+
+    for obj, row in zip(scene.objects, table):
+        m = obj.material
+        if getattr(m, "texture", None) is not None:
+            row[shading.MAT_TEXTURE] = add(_load(m.texture))
+        if getattr(m, "specular_map", None) is not None:
+            row[shading.MAT_SPECULAR_MAP] = add(_load(m.specular_map))
+        normal_map = getattr(m, "normal_map", None)
+        if normal_map is not None:
+            row[shading.MAT_NORMAL_MAP] = add(_load(normal_map.texture))
+            if normal_map.space == "object":
+                t = obj.transform
+                model = transforms.model_matrix(t.translate, t.rotate, t.scale)
+                nmat = transforms.normal_matrix(model) * (-1.0 if obj.inside_out else 1.0)
+                row[shading.MAT_NORMAL_SPACE] = shading.NORMAL_OBJECT
+                row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = nmat.ravel()
+        bump_map = getattr(m, "bump_map", None)
+        if bump_map is not None:
+            row[shading.MAT_BUMP_MAP] = add(_load(bump_map.texture))
+            row[shading.MAT_BUMP_STRENGTH] = bump_map.strength
+        mode = int(row[shading.MAT_MODE])
+        if mode == shading.PHONG_MAP:
+            size = getattr(m, "phong_map_size", 256)
+            d, s = lightmaps.phong_map(row, view_rot, ambient, dirlights, size)
+            row[shading.MAT_LIGHT_MAP] = add(textures.make_texture(d, "bilinear", "clamp",
+                                                                   name="phong map D"))
+            row[shading.MAT_LIGHT_MAP_S] = add(textures.make_texture(s, "bilinear", "clamp",
+                                                                     name="phong map S"))
+        elif mode == shading.MATCAP:
+            row[shading.MAT_LIGHT_MAP] = add(_load(m.matcap, wrap="clamp"))
+    return textures.pack(found)
 
 
 def buffer_bytes_per_sample(variant):
@@ -122,11 +189,15 @@ def render(scene, threads=None, stats=None):
     ambient, dirlights, ptlights = shading.light_tables(scene.lights)
     materials = _material_table(scene)
 
-    pos, nrm, vert_mat, faces, face_mat = _gather(scene)
+    pos, nrm, uvs, tans, vert_mat, faces, face_mat = _gather(scene, variant.need_tangent)
+    view_rot = np.ascontiguousarray(view[:3, :3])
+    pack = _texture_pack(scene, materials, view_rot, ambient, dirlights)
     clip = transform_points(pos, proj @ view, 4)
-    attrs = geometry.vertex_attributes(pos, nrm, vert_mat, materials, eye, view_dir, ortho,
-                                       ambient, dirlights, ptlights, variant.n_attr,
-                                       variant.need_pos)
+    lay = variant.layout()
+    attrs = geometry.vertex_attributes(pos, nrm, uvs, tans, vert_mat, materials, eye,
+                                       view_dir, ortho, ambient, dirlights, ptlights,
+                                       lay.col_d, lay.col_s, lay.uv, lay.normal, lay.pos,
+                                       lay.tangent, lay.size)
     if variant.zbuffer:
         order = np.arange(faces.shape[0], dtype=np.int64)
     else:
@@ -153,14 +224,14 @@ def render(scene, threads=None, stats=None):
     n_bands = band_start.shape[0] - 1
     threads = max(1, min(threads or default_threads(), n_bands))
     counts = np.zeros((threads, 2), np.int64)
-    kernel = scanline.raster_kernel(*variant.raster_flags())
+    kernel = scanline.raster_kernel(variant)
 
     def draw(k):
         own = np.arange(k, n_bands, threads, dtype=np.int64)
         scanline.clear_bands(own, colour, depth, background, variant.zbuffer)
         kernel(own, band_start, band_tris, screen, sattrs, tris, tri_colour, tri_mat,
-               materials, colour, depth, eye, view_dir, ortho, ambient, dirlights,
-               ptlights, counts[k])
+               materials, colour, depth, eye, view_dir, ortho, view_rot, ambient, dirlights,
+               ptlights, *pack.arrays, counts[k])
 
     def output(k):
         rows = np.linspace(0, height, threads + 1).astype(np.int64)

@@ -11,7 +11,8 @@ does not define are errors with a suggestion, never silently ignored; so is a ke
 twice in one mapping.
 
 Each YAML node has one validating function below (``_image``, ``_camera``, ``_light``,
-``_material``, ``_texture``, ``_object``, ``_primitive``, ``_transform``, ``_render``): it
+``_material``, ``_texture``, ``_normal_map``, ``_bump_map``, ``_object``, ``_primitive``,
+``_transform``, ``_render``): it
 takes the raw value and its key path and returns a dataclass, or raises ``_Invalid``, which
 ``scene_from_dict`` turns into a ``SceneError`` naming the source. Most nodes are a table
 ``{key: checker(value, where)}`` read by ``_fields``; the defaults live in the dataclasses.
@@ -26,6 +27,7 @@ import difflib
 import math
 import re
 import pathlib
+import types
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,9 +37,17 @@ from .errors import MeshError, SceneError
 
 PROJECTIONS = ("perspective", "orthographic")
 LIGHT_TYPES = ("ambient", "directional", "point")
-SHADING_MODES = ("unlit", "flat", "gouraud", "phong")
+SHADING_MODES = ("unlit", "flat", "gouraud", "phong", "phong_map", "matcap")
 TEXTURE_FILTERS = ("nearest", "bilinear", "trilinear")
 TEXTURE_WRAPS = ("repeat", "clamp", "mirror")
+NORMAL_MAP_SPACES = ("tangent", "object")
+#: The filter of a ``texture``, ``specular_map`` and ``matcap`` unless given (the contract's)
+#: and of a ``normal_map`` and ``bump_map`` (an extension: mipmaps average normals and
+#: heights away, so these maps are not mipmapped unless asked).
+DEFAULT_FILTER = "trilinear"
+DEFAULT_DETAIL_FILTER = "bilinear"
+#: ``phong_map_size``: the side in texels of the precomputed phong map.
+PHONG_MAP_SIZES = (16, 4096)
 VISIBILITY_MODES = ("zbuffer", "painter")
 CULL_MODES = ("back", "front", "none")
 MAX_IMAGE_SIZE = 65536
@@ -96,15 +106,46 @@ class TextureSpec:
     """An image texture: the file (resolved against the scene's folder) and how to sample it."""
 
     image: pathlib.Path
-    filter: str = "trilinear"
+    filter: str = DEFAULT_FILTER
     wrap: str = "repeat"
     scale: np.ndarray = _vec(1.0, 1.0)
 
 
 @dataclass
+class NormalMapSpec:
+    """A normal map (an extension): its image, and whether its texels are normals in the
+    tangent frame (``tangent``: the surface's T, B, N from its UVs) or in object space."""
+
+    texture: TextureSpec
+    space: str = "tangent"
+
+
+@dataclass
+class BumpMapSpec:
+    """A bump map (an extension): a height image whose gradient, times ``strength``,
+    tilts the normal."""
+
+    texture: TextureSpec
+    strength: float = 1.0
+
+
+@dataclass
 class Material:
     """Phong reflection parameters; ``ambient`` is ``diffuse`` unless given. ``name`` is the
-    key in ``materials`` for named materials, None for inline and default ones."""
+    key in ``materials`` for named materials, None for inline and default ones.
+
+    ``texture`` multiplies ``diffuse`` and ``ambient`` (a texture given as ``diffuse``
+    lands here, with ``diffuse`` [1, 1, 1]). The extensions of the format:
+
+    - ``specular_map``: a TextureSpec scaling ``specular`` per texel (a texture given as
+      ``specular`` lands here, with ``specular`` [1, 1, 1]);
+    - ``normal_map``: a NormalMapSpec, or ``bump_map``: a BumpMapSpec (never both);
+    - ``phong_map_size``: the side of the precomputed lighting map of ``shading:
+      phong_map`` (the directional and ambient lights for a distant viewer, indexed by
+      the normal), used with that shading only;
+    - ``matcap``: the TextureSpec of ``shading: matcap`` (indexed by the normal; set
+      exactly when the shading is matcap).
+    """
 
     name: str | None = None
     shading: str = "phong"
@@ -113,6 +154,15 @@ class Material:
     specular: np.ndarray = _vec(0.0, 0.0, 0.0)
     shininess: float = 32.0
     texture: TextureSpec | None = None
+    specular_map: TextureSpec | None = None
+    normal_map: NormalMapSpec | None = None
+    bump_map: BumpMapSpec | None = None
+    phong_map_size: int = 256
+    matcap: TextureSpec | None = None
+
+    #: Not a field: the material key that gave a map where it is not the map's own key
+    #: (``{"texture": "diffuse"}`` for a texture given as ``diffuse``), for messages.
+    _given_as = types.MappingProxyType({})
 
     def __post_init__(self):
         if self.ambient is None:
@@ -234,12 +284,9 @@ def describe(scene: Scene) -> list[str]:
         shading = f"{material.shading} shading"
         if material.name is not None:
             shading += f" (material {material.name})"
-        if material.texture is None:
-            texture = "no texture"
-        else:
-            texture = f"texture {_relative(material.texture.image, scene.base_dir)}"
+        maps = ", ".join(_describe_maps(material, scene.base_dir)) or "no texture"
         plural = "" if triangles == 1 else "s"
-        lines.append(f"{obj.key}: {source}, {triangles} triangle{plural}, {shading}, {texture}")
+        lines.append(f"{obj.key}: {source}, {triangles} triangle{plural}, {shading}, {maps}")
     plural = "" if render.samples == 1 else "s"
     interpolation = "perspective-correct" if render.perspective_correct else "affine"
     lines.append(
@@ -247,6 +294,33 @@ def describe(scene: Scene) -> list[str]:
         f"{render.samples}x{render.samples} sample{plural} per pixel"
     )
     return lines
+
+
+def _describe_maps(material, base_dir):
+    """``texture t.png (trilinear, repeat, scale 4x4)``, ... for each map a material uses."""
+
+    def image(texture, *details):
+        sampling = [*details, texture.filter, texture.wrap]
+        if np.any(texture.scale != 1):
+            sampling.append("scale " + "x".join(_compact(float(x)) for x in texture.scale))
+        return f"{_relative(texture.image, base_dir)} ({', '.join(sampling)})"
+
+    maps = []
+    if material.texture is not None:
+        maps.append("texture " + image(material.texture))
+    if material.specular_map is not None:
+        maps.append("specular map " + image(material.specular_map))
+    if material.normal_map is not None:
+        normal = material.normal_map
+        maps.append("normal map " + image(normal.texture, f"{normal.space} space"))
+    if material.bump_map is not None:
+        bump = material.bump_map
+        maps.append("bump map " + image(bump.texture, f"strength {_compact(bump.strength)}"))
+    if material.shading == "phong_map":
+        maps.append(f"phong map {material.phong_map_size}x{material.phong_map_size}")
+    if material.matcap is not None:
+        maps.append("matcap " + image(material.matcap))
+    return maps
 
 
 # --- YAML ---------------------------------------------------------------------------
@@ -512,37 +586,122 @@ def _materials(node, path, base_dir):
     return materials
 
 
+#: Colour keys that may instead be a texture (an extension): the map it becomes.
+_TEXTURE_COLORS = {"diffuse": "texture", "specular": "specular_map"}
+#: The material's maps that are sampled at the texture coordinates, in message order.
+_UV_MAPS = ("texture", "specular_map", "normal_map", "bump_map")
+
+
 def _material(node, path, base_dir, name=None):
     if not isinstance(node, dict):
         raise _Invalid(path, f"expected a material mapping, got {_show(node)}")
     fields = _fields(node, path, {
         "shading": lambda v, w: _choice(v, w, SHADING_MODES),
-        "diffuse": _color,
-        "ambient": _color,
-        "specular": _specular,
+        "diffuse": lambda v, w: _texture(v, w, base_dir) if _is_texture(v) else _color(v, w),
+        "ambient": _ambient,
+        "specular": lambda v, w: _texture(v, w, base_dir) if _is_texture(v) else _specular(v, w),
         "shininess": lambda v, w: _number(v, w, low=0),
         "texture": lambda v, w: _texture(v, w, base_dir),
+        "specular_map": lambda v, w: _texture(v, w, base_dir),
+        "normal_map": lambda v, w: _normal_map(v, w, base_dir),
+        "bump_map": lambda v, w: _bump_map(v, w, base_dir),
+        "phong_map_size": lambda v, w: _integer(v, w, *PHONG_MAP_SIZES),
+        "matcap": lambda v, w: _texture(v, w, base_dir),
     })
-    return Material(name=name, **fields)
+    given_as = {}
+    for key, target in _TEXTURE_COLORS.items():
+        if isinstance(fields.get(key), TextureSpec):
+            if fields.get(target) is not None:
+                raise _Invalid(
+                    _join(path, key),
+                    f"a texture here and a {target} key give the same map; give one of them",
+                )
+            fields[target] = fields.pop(key)
+            fields[key] = np.ones(3)
+            given_as[target] = key
+    maps = [key for key in node if key in ("normal_map", "bump_map") and fields[key] is not None]
+    if len(maps) == 2:
+        raise _Invalid(
+            _join(path, maps[1]), "a material takes a normal_map or a bump_map, not both"
+        )
+    shading = fields.get("shading", "phong")
+    if shading == "matcap" and fields.get("matcap") is None:
+        raise _Invalid(_join(path, "matcap"), "required when shading is matcap")
+    if shading != "matcap" and fields.get("matcap") is not None:
+        raise _Invalid(
+            _join(path, "matcap"), f"only used when shading is matcap, got shading {shading}"
+        )
+    material = Material(name=name, **fields)
+    if given_as:
+        material._given_as = types.MappingProxyType(given_as)
+    return material
+
+
+def _is_texture(value):
+    """Whether a colour key's value is a texture (an image path or a mapping) instead."""
+    return isinstance(value, (str, pathlib.PurePath, dict))
+
+
+def _ambient(value, where):
+    if _is_texture(value):
+        raise _Invalid(
+            where,
+            "a texture here is not supported; a texture on diffuse or 'texture' multiplies ambient too",
+        )
+    return _color(value, where)
 
 
 def _texture(node, path, base_dir):
-    """``texture: file.png`` or ``texture: {image, filter, wrap, scale}``; null: none."""
+    """``texture: file.png`` or ``texture: {image, filter, wrap, scale}``; null: none.
+    The same for ``specular_map``, ``matcap`` and a texture ``diffuse`` or ``specular``."""
     if node is None:
         return None
+    return TextureSpec(**_texture_fields(node, path, base_dir, "a texture", {}, DEFAULT_FILTER))
+
+
+def _normal_map(node, path, base_dir):
+    """``normal_map: file.png`` or ``{image, space, filter, wrap, scale}``; null: none."""
+    if node is None:
+        return None
+    fields = _texture_fields(
+        node, path, base_dir, "a normal map",
+        {"space": lambda v, w: _choice(v, w, NORMAL_MAP_SPACES)}, DEFAULT_DETAIL_FILTER,
+    )
+    space = fields.pop("space", "tangent")
+    return NormalMapSpec(texture=TextureSpec(**fields), space=space)
+
+
+def _bump_map(node, path, base_dir):
+    """``bump_map: file.png`` or ``{image, strength, filter, wrap, scale}``; null: none."""
+    if node is None:
+        return None
+    fields = _texture_fields(
+        node, path, base_dir, "a bump map",
+        {"strength": lambda v, w: _number(v, w, low=0)}, DEFAULT_DETAIL_FILTER,
+    )
+    strength = fields.pop("strength", 1.0)
+    return BumpMapSpec(texture=TextureSpec(**fields), strength=strength)
+
+
+def _texture_fields(node, path, base_dir, noun, extra, default_filter):
+    """The fields of an image map: a path (the short form) or a mapping of ``image``,
+    ``extra`` ({key: checker}), ``filter``, ``wrap`` and ``scale``; ``noun`` names the
+    map in messages."""
     if isinstance(node, (str, pathlib.PurePath)):
-        return TextureSpec(image=_existing_file(node, path, base_dir))
+        return {"image": _existing_file(node, path, base_dir), "filter": default_filter}
     if not isinstance(node, dict):
-        raise _Invalid(path, f"expected an image path or a texture mapping, got {_show(node)}")
+        raise _Invalid(path, f"expected an image path or {noun} mapping, got {_show(node)}")
     fields = _fields(node, path, {
         "image": lambda v, w: _existing_file(v, w, base_dir),
+        **extra,
         "filter": lambda v, w: _choice(v, w, TEXTURE_FILTERS),
         "wrap": lambda v, w: _choice(v, w, TEXTURE_WRAPS),
         "scale": lambda v, w: _broadcast(v, w, 2),
     })
     if "image" not in fields:
         raise _Invalid(_join(path, "image"), "required key is missing")
-    return TextureSpec(**fields)
+    fields.setdefault("filter", default_filter)
+    return fields
 
 
 def _objects(node, path, base_dir, materials):
@@ -553,7 +712,29 @@ def _objects(node, path, base_dir, materials):
     # Validate every object before loading any mesh: bad input fails fast.
     objects = [_object(item, _item(path, i), base_dir, materials) for i, item in enumerate(node)]
     _load_meshes(objects)
+    for obj in objects:
+        _check_uvs(obj)
     return objects
+
+
+def _check_uvs(obj):
+    """A material's image maps other than ``matcap`` are sampled at the mesh's UVs."""
+    if obj.mesh.uvs is not None:
+        return
+    material = obj.material
+    for key in _UV_MAPS:
+        if getattr(material, key) is not None:
+            break
+    else:
+        return
+    key = material._given_as.get(key, key)
+    if obj.mesh_path is None:
+        problem = "the primitive has no texture coordinates"
+    elif obj.mesh_path.suffix.lower() == ".obj":
+        problem = "the mesh has no texture coordinates (vt lines)"
+    else:
+        problem = "the mesh has no texture coordinates"
+    raise _Invalid(f"{obj.key}.material.{key}", problem)
 
 
 def _object(node, key, base_dir, materials):

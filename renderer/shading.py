@@ -23,21 +23,41 @@ from numba import njit
 from .tolerances import MIN_NORMAL_LENGTH
 
 # Shading modes, as stored in a material row (the registry of modes: one place).
-UNLIT, FLAT, GOURAUD, PHONG = 0, 1, 2, 3
-SHADING_MODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
+# PHONG_MAP and MATCAP light per pixel by one lookup of the normal in a 2D map.
+UNLIT, FLAT, GOURAUD, PHONG, PHONG_MAP, MATCAP = 0, 1, 2, 3, 4, 5
+SHADING_MODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG,
+                 "phong_map": PHONG_MAP, "matcap": MATCAP}
 
-# Material row layout.
+# Material row layout. Texture columns hold an index into the scene's TexturePack, or -1.
 MAT_MODE = 0
-MAT_DIFFUSE = 1    # 3 columns
-MAT_AMBIENT = 4    # 3 columns
-MAT_SPECULAR = 7   # 3 columns
+MAT_DIFFUSE = 1      # 3 columns
+MAT_AMBIENT = 4      # 3 columns
+MAT_SPECULAR = 7     # 3 columns
 MAT_SHININESS = 10
-MAT_SIZE = 11
+MAT_TEXTURE = 11     # multiplies diffuse and ambient
+MAT_SPECULAR_MAP = 12
+MAT_NORMAL_MAP = 13
+MAT_NORMAL_SPACE = 14  # 0 tangent, 1 object
+MAT_BUMP_MAP = 15
+MAT_BUMP_STRENGTH = 16
+MAT_LIGHT_MAP = 17   # phong_map: the diffuse-plus-ambient map; matcap: the image
+MAT_LIGHT_MAP_S = 18  # phong_map: the specular map (-1 for matcap)
+MAT_NORMAL_MATRIX = 19  # 9 columns, row-major: object-space normal maps to world space
+MAT_SIZE = 28
+NORMAL_TANGENT, NORMAL_OBJECT = 0, 1
 
 
 def material_table(materials):
-    """Pack scene ``Material`` objects into a (M, MAT_SIZE) float64 table."""
+    """Pack scene ``Material`` objects into a (M, MAT_SIZE) float64 table.
+
+    Texture columns are left at -1 and the normal matrix at identity: the pipeline fills
+    them once the scene's textures are packed.
+    """
     table = np.zeros((max(len(materials), 1), MAT_SIZE))
+    table[:, MAT_TEXTURE:MAT_LIGHT_MAP_S + 1] = -1.0
+    table[:, MAT_BUMP_STRENGTH] = 0.0
+    table[:, MAT_NORMAL_SPACE] = NORMAL_TANGENT
+    table[:, MAT_NORMAL_MATRIX:MAT_NORMAL_MATRIX + 9] = np.identity(3).ravel()
     for row, m in zip(table, materials):
         row[MAT_MODE] = SHADING_MODES[m.shading]
         row[MAT_DIFFUSE:MAT_DIFFUSE + 3] = m.diffuse

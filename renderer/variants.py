@@ -2,15 +2,39 @@
 
 Like llvmpipe's state key: every choice a scene fixes becomes a compile-time constant
 of the kernels it gets, so a scene compiles and runs only the branches it uses (a flat
-scene has no per-pixel lighting, a scene without lights interpolates no normals, a
-painter's scene has no depth test). Numba specialises the kernels on these values as
-literal arguments and caches each specialisation on disk.
+scene has no per-pixel lighting, a scene without lights interpolates no normals, a scene
+without textures has no texture coordinates and no texel fetch, a scene with only
+nearest filtering no level of detail, a painter's scene no depth test). The kernels
+close over these values as constants; Numba prunes the branches they switch off and
+keys its on-disk cache on them, so each variant compiles once per machine.
 """
 from typing import NamedTuple
 
 import numpy as np
 
-from .shading import FLAT, GOURAUD, PHONG, UNLIT, SHADING_MODES
+from .shading import FLAT, GOURAUD, MATCAP, PHONG, PHONG_MAP, SHADING_MODES
+
+PER_PIXEL = (PHONG, PHONG_MAP, MATCAP)
+
+
+class Layout(NamedTuple):
+    """Where each per-vertex attribute sits in a vertex's attribute row (-1: absent).
+
+    Slots are ordered so that each triangle kind interpolates one contiguous range:
+    constant-colour triangles [uv], gouraud [colour D, colour S, uv], per-pixel
+    [uv, normal, position, tangent].
+    """
+
+    col_d: int      # 3: gouraud's diffuse-plus-ambient light (with no texture: D + S)
+    col_s: int      # 3: gouraud's specular light, apart when a texture multiplies D only
+    uv: int         # 2: texture coordinates
+    normal: int     # 3: world normal
+    pos: int        # 3: world position
+    tangent: int    # 4: world tangent and handedness
+    size: int
+    const_range: tuple
+    vcolor_range: tuple
+    pixel_range: tuple
 
 
 class Variant(NamedTuple):
@@ -18,21 +42,43 @@ class Variant(NamedTuple):
 
     has_flat: bool             # some triangles lit once per face (geometry stage)
     has_vcolor: bool           # some triangles interpolate vertex colours (gouraud)
-    has_pixel: bool            # some triangles are lit per pixel (phong)
+    has_pixel: bool            # some triangles are shaded per pixel (phong, phong_map, matcap)
     need_pos: bool             # per-pixel lighting needs the world position
     perspective_correct: bool  # attributes through a/w and 1/w, else affine
     zbuffer: bool              # depth test; False: painter's order, no depth buffer
+    textured: bool = False     # some material has a colour texture
+    has_specular_map: bool = False
+    has_normal_map: bool = False
+    has_bump_map: bool = False
+    need_tangent: bool = False  # tangent-space normal maps or bump maps
+    has_light_map: bool = False  # phong_map or matcap: lighting by one lookup
+    need_lod: bool = False     # some texture is filtered trilinearly
+
+    @property
+    def need_uv(self):
+        return self.textured or self.has_specular_map or self.has_normal_map or self.has_bump_map
+
+    def layout(self):
+        """The attribute Layout of this variant."""
+        at = 0
+        slots = {}
+        for name, width, present in (
+                ("col_d", 3, self.has_vcolor),
+                ("col_s", 3, self.has_vcolor and (self.textured or self.has_specular_map)),
+                ("uv", 2, self.need_uv),
+                ("normal", 3, self.has_pixel),
+                ("pos", 3, self.need_pos),
+                ("tangent", 4, self.need_tangent)):
+            slots[name] = at if present else -1
+            at += width if present else 0
+        uv_lo = slots["uv"] if slots["uv"] >= 0 else (slots["normal"] if self.has_pixel else at)
+        uv_hi = slots["uv"] + 2 if slots["uv"] >= 0 else uv_lo
+        return Layout(size=at, const_range=(uv_lo, uv_hi), vcolor_range=(0, uv_hi),
+                      pixel_range=(uv_lo, at), **slots)
 
     @property
     def n_attr(self):
-        """Attribute slots per vertex: normal or colour (3), world position (3)."""
-        if not (self.has_vcolor or self.has_pixel):
-            return 0
-        return 6 if self.need_pos else 3
-
-    def raster_flags(self):
-        return (self.has_vcolor, self.has_pixel, self.need_pos,
-                self.perspective_correct, self.zbuffer)
+        return self.layout().size
 
     def describe(self):
         """Which pipeline stages this variant runs, one line each, for `validate`."""
@@ -42,8 +88,19 @@ class Variant(NamedTuple):
         if self.has_vcolor:
             lines.append("vertex lighting and colour interpolation (gouraud)")
         if self.has_pixel:
-            lines.append("normal interpolation and per-pixel lighting (phong)"
+            lines.append("normal interpolation and per-pixel shading"
                          + (" with world positions" if self.need_pos else ""))
+        if self.has_light_map:
+            lines.append("lighting by normal lookup (phong map or matcap)")
+        if self.need_uv:
+            kinds = [name for name, on in (("colour", self.textured),
+                                           ("specular map", self.has_specular_map),
+                                           ("normal map", self.has_normal_map),
+                                           ("bump map", self.has_bump_map)) if on]
+            lines.append("texture coordinates and texel fetch: " + ", ".join(kinds)
+                         + (", with mip level of detail" if self.need_lod else ""))
+        if self.need_tangent:
+            lines.append("tangent frames")
         lines.append("perspective-correct interpolation" if self.perspective_correct
                      else "affine interpolation")
         lines.append("z-buffer" if self.zbuffer else "painter's algorithm (sorted, no z-buffer)")
@@ -51,11 +108,12 @@ class Variant(NamedTuple):
 
 
 def effective_modes(scene):
-    """The shading mode each scene material actually needs, by material index.
+    """The shading mode each object's material actually needs, by object index.
 
     A lit material in a scene with no directional or point light reduces to a constant
     colour (the ambient term), so it is drawn as ``unlit`` with that colour: no normals
-    are interpolated and nothing is lit. Returns (modes list, colours list or None).
+    are interpolated and nothing is lit (a matcap needs no light and stays). Returns a
+    list of (mode, colour or None).
     """
     directional = any(light.type != "ambient" for light in scene.lights)
     ambient = np.zeros(3)
@@ -65,26 +123,55 @@ def effective_modes(scene):
     out = []
     for obj in scene.objects:
         m = obj.material
-        if m.shading != "unlit" and not directional:
+        if m.shading not in ("unlit", "matcap") and not directional:
             out.append(("unlit", ambient * m.ambient))
         else:
             out.append((m.shading, None))
     return out
 
 
+def _maps(material):
+    """(colour texture, specular map, normal map spec, bump map spec) of a material."""
+    return (getattr(material, "texture", None), getattr(material, "specular_map", None),
+            getattr(material, "normal_map", None), getattr(material, "bump_map", None))
+
+
 def variant_for(scene):
     """The Variant a scene gets (after its overrides)."""
     modes = [SHADING_MODES[mode] for mode, _ in effective_modes(scene)]
-    has_pixel = PHONG in modes
+    per_pixel = [mode in PER_PIXEL for mode in modes]
     has_point = any(light.type == "point" for light in scene.lights)
-    specular = any(obj.material.specular.max() > 0 for obj in scene.objects
-                   if obj.material.shading == "phong")
     perspective = scene.camera.projection == "perspective"
+    specular = any(obj.material.specular.max() > 0
+                   for obj, mode in zip(scene.objects, modes) if mode == PHONG)
+    textured = specmap = normal = bump = tangent = lod = False
+    for obj, mode, pixel in zip(scene.objects, modes, per_pixel):
+        texture, spec_map, normal_map, bump_map = _maps(obj.material)
+        used = [texture, spec_map]
+        textured |= texture is not None
+        specmap |= spec_map is not None
+        if pixel:  # normal and bump maps act on per-pixel normals only
+            normal |= normal_map is not None
+            bump |= bump_map is not None
+            tangent |= (bump_map is not None
+                        or (normal_map is not None and normal_map.space == "tangent"))
+            used += [normal_map.texture if normal_map else None,
+                     bump_map.texture if bump_map else None]
+        if mode == MATCAP:
+            used.append(obj.material.matcap)
+        lod |= any(t is not None and t.filter == "trilinear" for t in used)
     return Variant(
         has_flat=FLAT in modes,
         has_vcolor=GOURAUD in modes,
-        has_pixel=has_pixel,
-        need_pos=has_pixel and (has_point or (perspective and specular)),
+        has_pixel=any(per_pixel),
+        need_pos=PHONG in modes and (has_point or (perspective and specular)),
         perspective_correct=bool(scene.render.perspective_correct),
         zbuffer=scene.render.visibility == "zbuffer",
+        textured=textured,
+        has_specular_map=specmap,
+        has_normal_map=normal,
+        has_bump_map=bump,
+        need_tangent=tangent,
+        has_light_map=PHONG_MAP in modes or MATCAP in modes,
+        need_lod=lod,
     )

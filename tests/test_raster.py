@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from renderer import pipeline, shading, transforms
+from renderer import pipeline, shading, textures, transforms, variants
 from renderer.scene import scene_from_dict
 from renderer.raster import bands, resolve, scanline
 from renderer.tolerances import BAND_ROWS
@@ -47,7 +47,8 @@ def draw(xy, tris, width, height, *, z=None, colours=None, zbuf=False, persp=Tru
     nt = tris.shape[0]
     if colours is None:
         colours = np.ones((nt, 3))
-    tri_colour = np.ascontiguousarray(colours, dtype=np.float32).reshape(nt, 3)
+    tri_colour = np.zeros((nt, 6), np.float32)  # D and S; these tests draw D alone
+    tri_colour[:, :3] = np.asarray(colours, dtype=np.float32).reshape(nt, 3)
     vcolor = mode == shading.GOURAUD
     sattrs = np.zeros((n, 3 if vcolor else 0)) if attrs is None else np.ascontiguousarray(attrs)
     if buffer is None:
@@ -58,10 +59,15 @@ def draw(xy, tris, width, height, *, z=None, colours=None, zbuf=False, persp=Tru
     nb = start.shape[0] - 1
     order = np.arange(nb, dtype=np.int64) if band_order is None else band_order
     counts = np.zeros(2, np.int64)
-    kernel = scanline.raster_kernel(vcolor, False, False, persp, zbuf)
+    variant = variants.Variant(has_flat=False, has_vcolor=vcolor, has_pixel=False,
+                               need_pos=False, perspective_correct=persp, zbuffer=zbuf)
+    assert variant.n_attr == sattrs.shape[1]
+    kernel = scanline.raster_kernel(variant)
+    no_textures = textures.pack([]).arrays
     kernel(order, start, lists, screen, sattrs, tris, tri_colour, np.zeros(nt, np.int32),
            material_rows(mode), buffer, depth, np.zeros(3), np.array([0.0, 0.0, 1.0]), False,
-           np.zeros(3), np.zeros((0, 6)), np.zeros((0, 9)), counts)
+           np.identity(3), np.zeros(3), np.zeros((0, 6)), np.zeros((0, 9)), *no_textures,
+           counts)
     return buffer, depth, counts
 
 

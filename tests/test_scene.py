@@ -10,10 +10,13 @@ import pytest
 from renderer import meshes
 from renderer.errors import MeshError, SceneError
 from renderer.scene import (
+    BumpMapSpec,
     Camera,
     ImageSpec,
     Material,
+    NormalMapSpec,
     RenderSettings,
+    TextureSpec,
     Transform,
     describe,
     load_scene,
@@ -21,6 +24,7 @@ from renderer.scene import (
 )
 
 TRIANGLE_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+TEXTURED_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n"
 SPHERE = "objects:\n  - primitive: {type: sphere}\n"
 
 
@@ -29,6 +33,16 @@ def write(directory, name, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)
     return path
+
+
+def png(directory, *names):
+    """Tiny 2 x 2 RGB PNGs ``names`` in ``directory``."""
+    from PIL import Image
+
+    for name in names:
+        path = pathlib.Path(directory) / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        Image.new("RGB", (2, 2), (128, 128, 255)).save(path)
 
 
 def scene(tmp_path, text, overrides=()):
@@ -120,7 +134,7 @@ def test_dataclass_defaults_match_the_contract():
 
 
 def test_every_key_given(tmp_path):
-    write(tmp_path, "tri.obj", TRIANGLE_OBJ)
+    write(tmp_path, "tri.obj", TEXTURED_OBJ)
     write(tmp_path, "checker.png", "not read by the loader")
     s = scene(tmp_path, """
 image: {width: 320, height: 200.0, background: [0.1, 0.2, 0.3]}
@@ -278,7 +292,7 @@ lights:
 
 def test_paths_are_relative_to_the_scene_file(tmp_path, monkeypatch):
     folder = tmp_path / "scenes"
-    write(folder, "meshes/tri.obj", TRIANGLE_OBJ)
+    write(folder, "meshes/tri.obj", TEXTURED_OBJ)
     write(folder, "textures/t.png", "x")
     write(folder, "scene.yaml",
           "objects: [{mesh: meshes/tri.obj, material: {texture: textures/t.png}}]")
@@ -553,7 +567,8 @@ def test_unknown_key_without_suggestion(tmp_path):
     ("lights: [{type: point, position: [0, 1, 0], direction: [0, 0, 1]}]",
      "lights[0].direction: unknown key; a point light takes type, color, position, attenuation"),
     ("lights: {type: ambient}", "lights: expected a list of lights, got {'type': 'ambient'}"),
-    ("materials: {m: {shading: toon}}", "materials.m.shading: must be one of unlit, flat, gouraud, phong, got 'toon'"),
+    ("materials: {m: {shading: toon}}",
+     "materials.m.shading: must be one of unlit, flat, gouraud, phong, phong_map, matcap, got 'toon'"),
     ("materials: {m: {shininess: -1}}", "materials.m.shininess: must be >= 0, got -1"),
     ("materials: {m: {specular: -0.5}}", "materials.m.specular: must be >= 0, got -0.5"),
     ("materials: {m: {diffuse: [1, 0, -1]}}", "materials.m.diffuse: components must be >= 0, got [1, 0, -1]"),
@@ -620,7 +635,7 @@ objects:
         "camera: perspective, fov 60 degrees",
         "lights: 1 ambient, 2 point",
         "objects[0]: mesh meshes/tri.obj, 1 triangle, gouraud shading (material shiny), no texture",
-        f"objects[1]: primitive sphere, {triangles} triangles, unlit shading, texture t.png",
+        f"objects[1]: primitive sphere, {triangles} triangles, unlit shading, texture t.png (trilinear, repeat)",
         "render: zbuffer, cull back, perspective-correct, 2x2 samples per pixel",
     ]
 
@@ -642,3 +657,282 @@ def test_exponent_numbers_without_a_dot_are_numbers(tmp_path):
                    "  - primitive: {type: sphere}\n")
     assert loaded.camera.near == 1e-3
     assert loaded.camera.far == 1e6
+
+
+# --- material maps and shading modes (extensions) ---------------------------------
+
+
+MAPS = ("t.png", "s.png", "n.png", "h.png", "m.png")
+
+
+def material_scene(tmp_path, material, overrides=()):
+    """A scene of one sphere with the inline material ``material`` (YAML flow text)."""
+    png(tmp_path, *MAPS)
+    return scene(tmp_path, f"objects: [{{primitive: {{type: sphere}}, material: {material}}}]",
+                 overrides).objects[0].material
+
+
+def material_error(tmp_path, material):
+    png(tmp_path, *MAPS)
+    message = error(tmp_path, f"materials: {{m: {material}}}\n" + SPHERE)
+    prefix = f"{src(tmp_path)}: "
+    assert message.startswith(prefix)
+    return message[len(prefix):]
+
+
+def assert_texture(texture, image, filter, wrap, *scale):
+    assert isinstance(texture, TextureSpec)
+    assert (texture.image, texture.filter, texture.wrap) == (image, filter, wrap)
+    assert_vec(texture.scale, *scale)
+
+
+def test_new_material_fields_default_to_none():
+    m = Material()
+    assert (m.specular_map, m.normal_map, m.bump_map, m.matcap) == (None, None, None, None)
+    assert m.phong_map_size == 256
+
+
+def test_a_material_without_maps(tmp_path):
+    m = material_scene(tmp_path, "{}")
+    assert (m.texture, m.specular_map, m.normal_map, m.bump_map, m.matcap) == (None,) * 5
+    assert m.phong_map_size == 256 and m.shading == "phong"
+
+
+def test_specular_map_short_and_long_forms(tmp_path):
+    m = material_scene(tmp_path, "{specular: 0.5, specular_map: s.png}")
+    assert_texture(m.specular_map, tmp_path / "s.png", "trilinear", "repeat", 1, 1)
+    assert_vec(m.specular, 0.5, 0.5, 0.5)
+    m = material_scene(tmp_path, "{specular_map: {image: s.png, filter: nearest, wrap: clamp, scale: 2}}")
+    assert_texture(m.specular_map, tmp_path / "s.png", "nearest", "clamp", 2, 2)
+    assert material_scene(tmp_path, "{specular_map: null}").specular_map is None
+
+
+def test_normal_map_short_and_long_forms(tmp_path):
+    m = material_scene(tmp_path, "{normal_map: n.png}")
+    assert isinstance(m.normal_map, NormalMapSpec) and m.normal_map.space == "tangent"
+    assert_texture(m.normal_map.texture, tmp_path / "n.png", "bilinear", "repeat", 1, 1)
+    m = material_scene(tmp_path, "{normal_map: {image: n.png}}")
+    assert m.normal_map.space == "tangent"
+    assert_texture(m.normal_map.texture, tmp_path / "n.png", "bilinear", "repeat", 1, 1)
+    m = material_scene(tmp_path, "{normal_map: {image: n.png, space: object, filter: trilinear, "
+                                 "wrap: mirror, scale: [2, 3]}}")
+    assert m.normal_map.space == "object"
+    assert_texture(m.normal_map.texture, tmp_path / "n.png", "trilinear", "mirror", 2, 3)
+    assert m.bump_map is None
+
+
+def test_bump_map_short_and_long_forms(tmp_path):
+    m = material_scene(tmp_path, "{bump_map: h.png}")
+    assert isinstance(m.bump_map, BumpMapSpec) and m.bump_map.strength == 1.0
+    assert_texture(m.bump_map.texture, tmp_path / "h.png", "bilinear", "repeat", 1, 1)
+    m = material_scene(tmp_path, "{bump_map: {image: h.png, strength: 2, filter: nearest, wrap: clamp, scale: 4}}")
+    assert m.bump_map.strength == 2.0 and isinstance(m.bump_map.strength, float)
+    assert_texture(m.bump_map.texture, tmp_path / "h.png", "nearest", "clamp", 4, 4)
+    assert material_scene(tmp_path, "{bump_map: {image: h.png, strength: 0}}").bump_map.strength == 0.0
+    assert m.normal_map is None
+
+
+def test_a_null_normal_map_does_not_conflict_with_a_bump_map(tmp_path):
+    m = material_scene(tmp_path, "{normal_map: null, bump_map: h.png}")
+    assert m.normal_map is None and m.bump_map is not None
+
+
+def test_phong_map_shading(tmp_path):
+    m = material_scene(tmp_path, "{shading: phong_map}")
+    assert (m.shading, m.phong_map_size) == ("phong_map", 256)
+    m = material_scene(tmp_path, "{shading: phong_map, phong_map_size: 512.0}")
+    assert m.phong_map_size == 512 and type(m.phong_map_size) is int
+    assert material_scene(tmp_path, "{shading: phong_map, phong_map_size: 16}").phong_map_size == 16
+    assert material_scene(tmp_path, "{shading: phong_map, phong_map_size: 4096}").phong_map_size == 4096
+
+
+def test_matcap_shading(tmp_path):
+    m = material_scene(tmp_path, "{shading: matcap, matcap: m.png}")
+    assert m.shading == "matcap"
+    assert_texture(m.matcap, tmp_path / "m.png", "trilinear", "repeat", 1, 1)
+    m = material_scene(tmp_path, "{shading: matcap, matcap: {image: m.png, filter: bilinear, wrap: clamp}}")
+    assert_texture(m.matcap, tmp_path / "m.png", "bilinear", "clamp", 1, 1)
+    assert material_scene(tmp_path, "{matcap: null}").matcap is None
+
+
+def test_a_texture_diffuse_is_the_texture(tmp_path):
+    for form in ("t.png", "{image: t.png}"):
+        m = material_scene(tmp_path, f"{{diffuse: {form}}}")
+        assert_texture(m.texture, tmp_path / "t.png", "trilinear", "repeat", 1, 1)
+        assert_vec(m.diffuse, 1, 1, 1)
+        assert_vec(m.ambient, 1, 1, 1)  # ambient defaults to diffuse: the texture multiplies both
+    m = material_scene(tmp_path, "{diffuse: {image: t.png, filter: nearest, scale: 3}, ambient: [0.1, 0, 0]}")
+    assert_texture(m.texture, tmp_path / "t.png", "nearest", "repeat", 3, 3)
+    assert_vec(m.ambient, 0.1, 0, 0)
+
+
+def test_a_texture_specular_is_the_specular_map(tmp_path):
+    for form in ("s.png", "{image: s.png}"):
+        m = material_scene(tmp_path, f"{{specular: {form}, shininess: 8}}")
+        assert_texture(m.specular_map, tmp_path / "s.png", "trilinear", "repeat", 1, 1)
+        assert_vec(m.specular, 1, 1, 1)
+        assert m.texture is None
+
+
+def test_a_texture_diffuse_by_override(tmp_path):
+    m = material_scene(tmp_path, "{diffuse: [1, 0, 0]}", ["objects[0].material.diffuse=t.png"])
+    assert m.texture.image == tmp_path / "t.png"
+    assert_vec(m.diffuse, 1, 1, 1)
+
+
+@pytest.mark.parametrize("material, message", [
+    ("{diffuse: t.png, texture: t.png}",
+     "materials.m.diffuse: a texture here and a texture key give the same map; give one of them"),
+    ("{texture: {image: t.png}, diffuse: {image: t.png}}",
+     "materials.m.diffuse: a texture here and a texture key give the same map; give one of them"),
+    ("{specular: s.png, specular_map: s.png}",
+     "materials.m.specular: a texture here and a specular_map key give the same map; give one of them"),
+    ("{specular_map: s.png, specular: {image: s.png}}",
+     "materials.m.specular: a texture here and a specular_map key give the same map; give one of them"),
+    ("{ambient: t.png}", "materials.m.ambient: a texture here is not supported; "
+                         "a texture on diffuse or 'texture' multiplies ambient too"),
+    ("{ambient: {image: t.png}}", "materials.m.ambient: a texture here is not supported; "
+                                  "a texture on diffuse or 'texture' multiplies ambient too"),
+    ("{normal_map: n.png, bump_map: h.png}",
+     "materials.m.bump_map: a material takes a normal_map or a bump_map, not both"),
+    ("{bump_map: h.png, normal_map: {image: n.png}}",
+     "materials.m.normal_map: a material takes a normal_map or a bump_map, not both"),
+    ("{shading: matcap}", "materials.m.matcap: required when shading is matcap"),
+    ("{shading: matcap, matcap: null}", "materials.m.matcap: required when shading is matcap"),
+    ("{matcap: m.png}", "materials.m.matcap: only used when shading is matcap, got shading phong"),
+    ("{shading: phong_map, matcap: m.png}",
+     "materials.m.matcap: only used when shading is matcap, got shading phong_map"),
+    ("{shading: matcap, matcap: missing.png}", "materials.m.matcap: file not found: missing.png"),
+    ("{phong_map_size: 8}", "materials.m.phong_map_size: must be between 16 and 4096, got 8"),
+    ("{phong_map_size: 4097}", "materials.m.phong_map_size: must be between 16 and 4096, got 4097"),
+    ("{phong_map_size: 256.5}", "materials.m.phong_map_size: expected an integer, got 256.5"),
+    ("{phong_map_size: big}", "materials.m.phong_map_size: expected an integer, got 'big'"),
+    ("{specular_map: 5}", "materials.m.specular_map: expected an image path or a texture mapping, got 5"),
+    ("{specular_map: missing.png}", "materials.m.specular_map: file not found: missing.png"),
+    ("{specular_map: {image: s.png, filter: cubic}}",
+     "materials.m.specular_map.filter: must be one of nearest, bilinear, trilinear, got 'cubic'"),
+    ("{normal_map: 5}", "materials.m.normal_map: expected an image path or a normal map mapping, got 5"),
+    ("{normal_map: missing.png}", "materials.m.normal_map: file not found: missing.png"),
+    ("{normal_map: {space: tangent}}", "materials.m.normal_map.image: required key is missing"),
+    ("{normal_map: {image: n.png, space: world}}",
+     "materials.m.normal_map.space: must be one of tangent, object, got 'world'"),
+    ("{normal_map: {image: n.png, spcae: object}}",
+     "materials.m.normal_map.spcae: unknown key; did you mean 'space'?"),
+    ("{normal_map: {image: n.png, strength: 2}}",
+     "materials.m.normal_map.strength: unknown key; expected one of image, space, filter, wrap, scale"),
+    ("{normal_map: {image: n.png, wrap: tile}}",
+     "materials.m.normal_map.wrap: must be one of repeat, clamp, mirror, got 'tile'"),
+    ("{bump_map: [h.png]}", "materials.m.bump_map: expected an image path or a bump map mapping, got ['h.png']"),
+    ("{bump_map: {strength: 2}}", "materials.m.bump_map.image: required key is missing"),
+    ("{bump_map: {image: h.png, strength: -1}}", "materials.m.bump_map.strength: must be >= 0, got -1"),
+    ("{bump_map: {image: h.png, strength: .inf}}", "materials.m.bump_map.strength: must be finite, got inf"),
+    ("{bump_map: {image: h.png, invert: true}}",
+     "materials.m.bump_map.invert: unknown key; expected one of image, strength, filter, wrap, scale"),
+    ("{diffuse: missing.png}", "materials.m.diffuse: file not found: missing.png"),
+    ("{diffuse: {filter: nearest}}", "materials.m.diffuse.image: required key is missing"),
+    ("{diffuse: {image: t.png, wrp: clamp}}", "materials.m.diffuse.wrp: unknown key; did you mean 'wrap'?"),
+    ("{diffuse: 0.5}", "materials.m.diffuse: expected a list of 3 numbers, got 0.5"),
+    ("{specular: {image: missing.png}}", "materials.m.specular.image: file not found: missing.png"),
+    ("{normalmap: n.png}", "materials.m.normalmap: unknown key; did you mean 'normal_map'?"),
+    ("{bumpmap: h.png}", "materials.m.bumpmap: unknown key; did you mean 'bump_map'?"),
+])
+def test_bad_material_map(tmp_path, material, message):
+    assert material_error(tmp_path, material) == message
+
+
+# --- maps need texture coordinates ------------------------------------------------
+
+
+def uv_error(tmp_path, material, mesh="plain.obj"):
+    """The error of a scene whose objects[2] is ``mesh`` with ``material`` (YAML flow)."""
+    write(tmp_path, "plain.obj", TRIANGLE_OBJ)
+    png(tmp_path, *MAPS)
+    text = (f"materials: {{named: {{texture: t.png}}}}\n"
+            f"objects:\n  - primitive: {{type: sphere}}\n  - primitive: {{type: cube}}\n"
+            f"  - {{mesh: {mesh}, material: {material}}}\n")
+    message = error(tmp_path, text)
+    prefix = f"{src(tmp_path)}: "
+    assert message.startswith(prefix)
+    return message[len(prefix):]
+
+
+@pytest.mark.parametrize("material, key", [
+    ("{texture: t.png}", "texture"),
+    ("{diffuse: t.png}", "diffuse"),
+    ("{specular_map: s.png}", "specular_map"),
+    ("{specular: {image: s.png}}", "specular"),
+    ("{normal_map: n.png}", "normal_map"),
+    ("{normal_map: {image: n.png, space: object}}", "normal_map"),
+    ("{bump_map: h.png}", "bump_map"),
+    ("{bump_map: h.png, specular_map: s.png, texture: t.png}", "texture"),
+    ("{bump_map: h.png, specular: s.png}", "specular"),
+    ("{normal_map: n.png, shading: matcap, matcap: m.png}", "normal_map"),
+    ("named", "texture"),
+])
+def test_a_map_needs_texture_coordinates(tmp_path, material, key):
+    assert uv_error(tmp_path, material) == (
+        f"objects[2].material.{key}: the mesh has no texture coordinates (vt lines)")
+
+
+def test_meshes_and_primitives_with_texture_coordinates_take_maps(tmp_path):
+    write(tmp_path, "uv.obj", TEXTURED_OBJ)
+    write(tmp_path, "plain.obj", TRIANGLE_OBJ)
+    png(tmp_path, *MAPS)
+    every = "{texture: t.png, specular_map: s.png, bump_map: h.png}"
+    s = scene(tmp_path, f"""
+materials: {{named: {every}}}
+objects:
+  - {{mesh: uv.obj, material: named}}
+  - {{mesh: uv.obj, material: {{diffuse: t.png, specular: s.png, normal_map: n.png}}}}
+  - {{primitive: {{type: sphere}}, material: named}}
+  - {{primitive: {{type: cube}}, material: {{normal_map: {{image: n.png, space: object}}}}}}
+  - {{mesh: plain.obj, material: {{shading: matcap, matcap: m.png}}}}
+  - {{mesh: plain.obj}}
+""")
+    assert s.objects[0].mesh.uvs is not None and s.objects[4].mesh.uvs is None
+    assert s.objects[4].material.matcap is not None  # a matcap is indexed by the normal
+
+
+def test_a_primitive_without_texture_coordinates(tmp_path, box):
+    png(tmp_path, "t.png")
+    assert error(tmp_path, "objects: [{primitive: {type: testbox}, material: {texture: t.png}}]") == (
+        f"{src(tmp_path)}: objects[0].material.texture: the primitive has no texture coordinates")
+
+
+def test_a_non_obj_mesh_without_texture_coordinates(tmp_path):
+    pytest.importorskip("trimesh")
+    write(tmp_path, "plain.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+          "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+          "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    png(tmp_path, "h.png")
+    assert error(tmp_path, "objects: [{mesh: plain.ply, material: {bump_map: h.png}}]") == (
+        f"{src(tmp_path)}: objects[0].material.bump_map: the mesh has no texture coordinates")
+
+
+def test_describe_names_each_map(tmp_path):
+    write(tmp_path, "uv.obj", TEXTURED_OBJ)
+    png(tmp_path, *MAPS)
+    png(tmp_path, "textures/checker.png")
+    s = scene(tmp_path, """
+objects:
+  - {mesh: uv.obj, material: {texture: {image: textures/checker.png, scale: [4, 4]}, specular_map: s.png}}
+  - {mesh: uv.obj, material: {normal_map: n.png}}
+  - {mesh: uv.obj, material: {bump_map: {image: h.png, strength: 2, wrap: clamp, scale: [0.5, 2]}}}
+  - {mesh: uv.obj, material: {shading: phong_map}}
+  - {mesh: uv.obj, material: {shading: phong_map, phong_map_size: 64, diffuse: t.png}}
+  - {mesh: uv.obj, material: {shading: matcap, matcap: m.png}}
+  - {mesh: uv.obj, material: {normal_map: {image: n.png, space: object, filter: nearest}}}
+  - {mesh: uv.obj, material: {phong_map_size: 64}}
+""")
+    head = "mesh uv.obj, 1 triangle"
+    assert describe(s)[3:-1] == [
+        f"objects[0]: {head}, phong shading, texture textures/checker.png (trilinear, repeat, scale 4x4), "
+        "specular map s.png (trilinear, repeat)",
+        f"objects[1]: {head}, phong shading, normal map n.png (tangent space, bilinear, repeat)",
+        f"objects[2]: {head}, phong shading, bump map h.png (strength 2, bilinear, clamp, scale 0.5x2)",
+        f"objects[3]: {head}, phong_map shading, phong map 256x256",
+        f"objects[4]: {head}, phong_map shading, texture t.png (trilinear, repeat), phong map 64x64",
+        f"objects[5]: {head}, matcap shading, matcap m.png (trilinear, repeat)",
+        f"objects[6]: {head}, phong shading, normal map n.png (object space, nearest, repeat)",
+        f"objects[7]: {head}, phong shading, no texture",
+    ]

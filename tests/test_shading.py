@@ -354,6 +354,12 @@ def material_row(diffuse, ambient, specular, shininess, mode=shading.PHONG):
     row[shading.MAT_AMBIENT:shading.MAT_AMBIENT + 3] = ambient
     row[shading.MAT_SPECULAR:shading.MAT_SPECULAR + 3] = specular
     row[shading.MAT_SHININESS] = shininess
+    # No maps: every texture column -1, tangent space, identity normal matrix.
+    for column in (shading.MAT_TEXTURE, shading.MAT_SPECULAR_MAP, shading.MAT_NORMAL_MAP,
+                   shading.MAT_BUMP_MAP, shading.MAT_LIGHT_MAP, shading.MAT_LIGHT_MAP_S):
+        row[column] = -1
+    row[shading.MAT_NORMAL_SPACE] = shading.NORMAL_TANGENT
+    row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = np.identity(3).ravel()
     return row
 
 

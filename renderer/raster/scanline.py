@@ -33,8 +33,11 @@ import math
 import numpy as np
 from numba import njit
 
-from .. import shading
-from ..shading import GOURAUD, MAT_MODE, PHONG
+from .. import shading, textures
+from ..shading import (GOURAUD, MAT_BUMP_MAP, MAT_BUMP_STRENGTH, MAT_LIGHT_MAP,
+                       MAT_LIGHT_MAP_S, MAT_MODE, MAT_NORMAL_MAP, MAT_NORMAL_MATRIX,
+                       MAT_NORMAL_SPACE, MAT_SPECULAR_MAP, MAT_TEXTURE, MATCAP, NORMAL_TANGENT,
+                       PHONG, PHONG_MAP)
 from ..tolerances import BAND_ROWS, MIN_SCREEN_AREA
 
 # Per-thread counters, by index.
@@ -46,10 +49,10 @@ _MAX_INTERP = 16
 @njit(cache=True)
 def _kind(mode):
     """0: one colour per triangle (unlit, flat); 1: colours interpolated (gouraud);
-    2: lit per pixel (phong)."""
+    2: shaded per pixel (phong, phong_map, matcap)."""
     if mode == GOURAUD:
         return 1
-    if mode == PHONG:
+    if mode == PHONG or mode == PHONG_MAP or mode == MATCAP:
         return 2
     return 0
 
@@ -90,32 +93,121 @@ def clear_bands(bands, colour, depth, background, zbuffer):
                     depth[j, i] = np.inf
 
 
-@functools.lru_cache(maxsize=None)
-def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
-    """The band kernel of one variant, compiled with its flags as constants.
+@njit(cache=True)
+def _mapped_normal(nx, ny, nz, cur, w, mat, u, v, dudx, dvdx, dudy, dvdy, texels, levels,
+                   tex_table, tex_scales, normal_map, bump_map, tangent, it):
+    """The shading normal after a material's normal map or bump map (if it has one).
 
-    The flags are closure constants: Numba folds them and prunes the branches they switch
-    off, and keys its on-disk cache on their values, so each variant compiles once per
-    machine (renderer/variants.py names the flags). The kernel is one function, the
-    triangle loop included, so that nothing but constants is closed over.
+    n : unit interpolated normal;  cur[it:it + 4] : the tangent and handedness times q
+    (w = 1/q). Tangent space: n' = T m_x + B m_y + N m_z with m = 2 texel - 1 and
+    B = handedness * N x T, T made orthogonal to N (Gram-Schmidt). Object space:
+    n' = (normal matrix) m. Bump map: n' = N - strength (dh/du T + dh/dv B), h the map's
+    luminance (Blinn, "Simulation of wrinkled surfaces", 1978).
     """
+    nm = int(mat[MAT_NORMAL_MAP]) if normal_map else -1
+    bm = int(mat[MAT_BUMP_MAP]) if bump_map else -1
+    if nm < 0 and bm < 0:
+        return nx, ny, nz
+    tx = ty = tz = bx = by = bz = 0.0
+    if tangent:
+        tx, ty, tz = cur[it] * w, cur[it + 1] * w, cur[it + 2] * w
+        hand = cur[it + 3] * w
+        d = tx * nx + ty * ny + tz * nz
+        tx, ty, tz = shading.normalize3(tx - d * nx, ty - d * ny, tz - d * nz)
+        sign = 1.0 if hand >= 0.0 else -1.0
+        bx = sign * (ny * tz - nz * ty)
+        by = sign * (nz * tx - nx * tz)
+        bz = sign * (nx * ty - ny * tx)
+    if nm >= 0:
+        r, g, b = textures.sample(texels, levels, tex_table, tex_scales, nm, u, v, dudx,
+                                  dvdx, dudy, dvdy)
+        mx, my, mz = 2.0 * r - 1.0, 2.0 * g - 1.0, 2.0 * b - 1.0
+        if int(mat[MAT_NORMAL_SPACE]) == NORMAL_TANGENT:
+            return shading.normalize3(tx * mx + bx * my + nx * mz,
+                                      ty * mx + by * my + ny * mz,
+                                      tz * mx + bz * my + nz * mz)
+        o = MAT_NORMAL_MATRIX
+        return shading.normalize3(mat[o] * mx + mat[o + 1] * my + mat[o + 2] * mz,
+                                  mat[o + 3] * mx + mat[o + 4] * my + mat[o + 5] * mz,
+                                  mat[o + 6] * mx + mat[o + 7] * my + mat[o + 8] * mz)
+    hu, hv = textures.sample_height_gradient(texels, levels, tex_table, tex_scales, bm, u, v)
+    k = mat[MAT_BUMP_STRENGTH]
+    return shading.normalize3(nx - k * (hu * tx + hv * bx), ny - k * (hu * ty + hv * by),
+                              nz - k * (hu * tz + hv * bz))
+
+
+@njit(cache=True)
+def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales):
+    """D and S of a phong map or matcap: one lookup at the view-space normal.
+
+    The map is indexed like a sphere map: (u, v) = (0.5 + 0.5 n_x, 0.5 + 0.5 n_y) with
+    n in view space (x right, y up, z toward the viewer); see renderer/lightmaps.py.
+    """
+    vx = view_rot[0, 0] * nx + view_rot[0, 1] * ny + view_rot[0, 2] * nz
+    vy = view_rot[1, 0] * nx + view_rot[1, 1] * ny + view_rot[1, 2] * nz
+    u = 0.5 + 0.5 * vx
+    v = 0.5 + 0.5 * vy
+    dr, dg, db = textures.sample(texels, levels, tex_table, tex_scales, int(mat[MAT_LIGHT_MAP]),
+                                 u, v, 0.0, 0.0, 0.0, 0.0)
+    sid = int(mat[MAT_LIGHT_MAP_S])
+    sr = sg = sb = 0.0
+    if sid >= 0:
+        sr, sg, sb = textures.sample(texels, levels, tex_table, tex_scales, sid, u, v,
+                                     0.0, 0.0, 0.0, 0.0)
+    return dr, dg, db, sr, sg, sb
+
+
+@functools.lru_cache(maxsize=None)
+def raster_kernel(variant):
+    """The band kernel of one ``Variant``, compiled with its flags as constants.
+
+    The flags and the attribute layout are closure constants: Numba folds them and prunes
+    the branches they switch off, and keys its on-disk cache on their values, so each
+    variant compiles once per machine (renderer/variants.py names the flags). The kernel
+    is one function, the triangle loop included, so that nothing but constants is closed
+    over.
+    """
+    lay = variant.layout()
+    HAS_VCOLOR = variant.has_vcolor
+    HAS_PIXEL = variant.has_pixel
+    NEED_POS = variant.need_pos
+    PERSP = variant.perspective_correct
+    ZBUF = variant.zbuffer
+    TEXTURED = variant.textured
+    SPEC_MAP = variant.has_specular_map
+    BUMPY = variant.has_normal_map or variant.has_bump_map
+    NORMAL_MAP = variant.has_normal_map
+    BUMP_MAP = variant.has_bump_map
+    TANGENT = variant.need_tangent
+    LIGHT_MAP = variant.has_light_map
+    NEED_UV = variant.need_uv
+    NEED_LOD = variant.need_lod
+    O_D, O_S, O_UV, O_N, O_P, O_T = lay.col_d, lay.col_s, lay.uv, lay.normal, lay.pos, lay.tangent
+    HAS_S = lay.col_s >= 0
+    R0_LO, R0_HI = lay.const_range
+    R1_LO, R1_HI = lay.vcolor_range
+    R2_LO, R2_HI = lay.pixel_range
 
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
-                     tri_mat, materials, colour, depth, eye, view_dir, ortho, ambient,
-                     dirlights, ptlights, counts):
+                     tri_mat, materials, colour, depth, eye, view_dir, ortho, view_rot,
+                     ambient, dirlights, ptlights, texels, levels, tex_table, tex_scales,
+                     counts):
         """Draw the triangles of each band in ``bands``, in their listed (drawing) order.
 
         bands      : (B,) int64 band indices (band b = rows [b * BAND_ROWS, (b+1) * BAND_ROWS))
         band_start : (NB + 1,) int64 offsets into band_tris;  band_tris : (S,) int32
         screen     : (N, 4) float64 x_w, y_w, z/w, q = 1/w per vertex
-        sattrs     : (N, A) float64 attributes times q (perspective) or as they are (affine)
-        tris       : (T, 3) int32;  tri_colour : (T, 3) float32;  tri_mat : (T,) int32
+        sattrs     : (N, A) float64 attributes (the variant's Layout) times q
+                     (perspective) or as they are (affine)
+        tris       : (T, 3) int32;  tri_colour : (T, 6) float32 D and S;  tri_mat : (T,) int32
         colour     : (H, W, 3) float32, written;  depth : (H, W) float64 (unused without ZBUF)
+        view_rot   : (3, 3) float64 world to view rotation (for phong maps and matcaps)
+        texels, levels, tex_table, tex_scales : the scene's TexturePack arrays
         counts     : (2,) int64 COUNT_* totals, added to
         """
         height = colour.shape[0]
         width = colour.shape[1]
-        # Interpolant 0 is depth, 1 is q = 1/w, then the attributes a triangle's kind uses.
+        # Interpolant 0 is depth, 1 is q = 1/w, 2 + k is attribute slot k.
         fa = np.zeros(_MAX_INTERP)
         dfdx = np.zeros(_MAX_INTERP)
         dfdy = np.zeros(_MAX_INTERP)
@@ -147,15 +239,24 @@ def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
                     continue
 
                 mat = materials[tri_mat[t]]
-                kind = _kind(int(mat[MAT_MODE]))
+                mode = int(mat[MAT_MODE])
+                kind = _kind(mode)
+                if kind == 0:
+                    lo, hi = R0_LO, R0_HI
+                elif kind == 1:
+                    lo, hi = R1_LO, R1_HI
+                else:
+                    lo, hi = R2_LO, R2_HI
+                has_uv = NEED_UV and lo <= O_UV < hi
+                tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
+                spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
                 # Triangle setup: the plane gradients of every interpolant it uses.
                 inv = 1.0 / area2
                 e1x, e1y = bx - ax, by - ay
                 e2x, e2y = cx - ax, cy - ay
-                n_used = 1
-                if kind != 0:
-                    n_used = 2 + (3 if kind == 1 else sattrs.shape[1])
-                for k in range(n_used):
+                for k in range(2 + hi):
+                    if 2 <= k < 2 + lo:
+                        continue
                     if k == 0:
                         va, vb, vc = screen[ia, 2], screen[ib, 2], screen[ic, 2]
                     elif k == 1:
@@ -184,7 +285,6 @@ def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
                     s_bc = (cx - bx) / (cy - by)
                     x_bc = bx + (j_low + 0.5 - by) * s_bc
 
-                cr, cg, cb = tri_colour[t, 0], tri_colour[t, 1], tri_colour[t, 2]
                 for j in range(j_first, j_end):
                     if j < j_mid:
                         x_short = x_ab
@@ -209,9 +309,9 @@ def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
                     # The walked x is within rounding of the edge; the edge functions
                     # settle the end pixels exactly: a centre on a left edge is in
                     # (value >= 0), one on a right edge is out (value < 0 is in).
+                    # Both are monotonic in x along the row, so the steps end; the
+                    # estimates are clamped to the image first (the scissor).
                     yc = j + 0.5
-                    # Both edge functions are monotonic in x along the row, so the steps
-                    # end; the estimates are clamped to the image first (the scissor).
                     i_first = min(max(first_centre_at_or_after(max(xl, -1.0)), 0), width)
                     while i_first > 0 and edge_value(lpx, lpy, lqx, lqy, i_first - 0.5,
                                                      yc) >= 0.0:
@@ -230,8 +330,8 @@ def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
                         continue
                     # The span: interpolants at its first pixel centre, then d/dx steps.
                     dx0 = i_first + 0.5 - ax
-                    dy0 = j + 0.5 - ay
-                    for k in range(n_used):
+                    dy0 = yc - ay
+                    for k in range(2 + hi):
                         cur[k] = fa[k] + dfdx[k] * dx0 + dfdy[k] * dy0
                     for i in range(i_first, i_end):
                         fragments += 1
@@ -243,31 +343,81 @@ def raster_kernel(HAS_VCOLOR, HAS_PIXEL, NEED_POS, PERSP, ZBUF):
                                 depth[j, i] = cur[0]
                         if visible:
                             shaded += 1
+                            w = 1.0 / cur[1] if PERSP and (kind != 0 or has_uv) else 1.0
+                            # Texture coordinates and, for mipmaps, their derivatives:
+                            # u = U / q with U = u q and q screen-linear, so by the
+                            # quotient rule du/dx = (dU/dx - u dq/dx) / q, exactly.
+                            u = v = 0.0
+                            dudx = dvdx = dudy = dvdy = 0.0
+                            if has_uv:
+                                iu = 2 + O_UV
+                                u = cur[iu] * w
+                                v = cur[iu + 1] * w
+                                if NEED_LOD:
+                                    if PERSP:
+                                        dudx = (dfdx[iu] - u * dfdx[1]) * w
+                                        dvdx = (dfdx[iu + 1] - v * dfdx[1]) * w
+                                        dudy = (dfdy[iu] - u * dfdy[1]) * w
+                                        dvdy = (dfdy[iu + 1] - v * dfdy[1]) * w
+                                    else:
+                                        dudx, dvdx = dfdx[iu], dfdx[iu + 1]
+                                        dudy, dvdy = dfdy[iu], dfdy[iu + 1]
+                            # The light D (multiplied by the texture) and S of this pixel.
                             if kind == 0:
-                                colour[j, i, 0] = cr
-                                colour[j, i, 1] = cg
-                                colour[j, i, 2] = cb
+                                dr, dg, db = tri_colour[t, 0], tri_colour[t, 1], tri_colour[t, 2]
+                                sr, sg, sb = tri_colour[t, 3], tri_colour[t, 4], tri_colour[t, 5]
+                            elif HAS_VCOLOR and kind == 1:
+                                dr = cur[2 + O_D] * w
+                                dg = cur[3 + O_D] * w
+                                db = cur[4 + O_D] * w
+                                sr = sg = sb = 0.0
+                                if HAS_S:
+                                    sr = cur[2 + O_S] * w
+                                    sg = cur[3 + O_S] * w
+                                    sb = cur[4 + O_S] * w
                             else:
-                                w = 1.0 / cur[1] if PERSP else 1.0
-                                if HAS_VCOLOR and kind == 1:
-                                    colour[j, i, 0] = cur[2] * w
-                                    colour[j, i, 1] = cur[3] * w
-                                    colour[j, i, 2] = cur[4] * w
-                                elif HAS_PIXEL and kind == 2:
-                                    nx, ny, nz = shading.normalize3(cur[2] * w, cur[3] * w,
-                                                                    cur[4] * w)
-                                    px = py = pz = 0.0
-                                    if NEED_POS:
-                                        px, py, pz = cur[5] * w, cur[6] * w, cur[7] * w
-                                    vx, vy, vz = shading.view_vector(px, py, pz, eye,
-                                                                     view_dir, ortho)
-                                    dr, dg, db, sr, sg, sb = shading.light_terms(
-                                        px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient,
-                                        dirlights, ptlights)
-                                    colour[j, i, 0] = dr + sr
-                                    colour[j, i, 1] = dg + sg
-                                    colour[j, i, 2] = db + sb
-                        for k in range(n_used):
+                                dr = dg = db = sr = sg = sb = 0.0
+                                if HAS_PIXEL:
+                                    nx, ny, nz = shading.normalize3(
+                                        cur[2 + O_N] * w, cur[3 + O_N] * w, cur[4 + O_N] * w)
+                                    if BUMPY and has_uv:
+                                        nx, ny, nz = _mapped_normal(
+                                            nx, ny, nz, cur, w, mat, u, v, dudx, dvdx, dudy,
+                                            dvdy, texels, levels, tex_table, tex_scales,
+                                            NORMAL_MAP, BUMP_MAP, TANGENT, 2 + O_T)
+                                    if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
+                                        dr, dg, db, sr, sg, sb = _light_map(
+                                            nx, ny, nz, mat, view_rot, texels, levels,
+                                            tex_table, tex_scales)
+                                    else:
+                                        px = py = pz = 0.0
+                                        if NEED_POS:
+                                            px = cur[2 + O_P] * w
+                                            py = cur[3 + O_P] * w
+                                            pz = cur[4 + O_P] * w
+                                        vx, vy, vz = shading.view_vector(px, py, pz, eye,
+                                                                         view_dir, ortho)
+                                        dr, dg, db, sr, sg, sb = shading.light_terms(
+                                            px, py, pz, nx, ny, nz, vx, vy, vz, mat,
+                                            ambient, dirlights, ptlights)
+                            if TEXTURED and has_uv and tex_id >= 0:
+                                tr, tg, tb = textures.sample(texels, levels, tex_table,
+                                                             tex_scales, tex_id, u, v, dudx,
+                                                             dvdx, dudy, dvdy)
+                                dr *= tr
+                                dg *= tg
+                                db *= tb
+                            if SPEC_MAP and has_uv and spec_id >= 0:
+                                kr, kg, kb = textures.sample(texels, levels, tex_table,
+                                                             tex_scales, spec_id, u, v, dudx,
+                                                             dvdx, dudy, dvdy)
+                                sr *= kr
+                                sg *= kg
+                                sb *= kb
+                            colour[j, i, 0] = dr + sr
+                            colour[j, i, 1] = dg + sg
+                            colour[j, i, 2] = db + sb
+                        for k in range(2 + hi):
                             cur[k] += dfdx[k]
         counts[COUNT_FRAGMENTS] += fragments
         counts[COUNT_SHADED] += shaded

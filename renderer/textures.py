@@ -1,0 +1,673 @@
+"""Image textures: decoding, box-filtered mipmaps, and compiled samplers for the kernels.
+
+Texture space is SCENE_FORMAT.md's (OpenGL's): u runs left to right, v bottom to top,
+v = 0 is the image's last row, and texel (i, j) of a W x H level has its centre at
+((i + 0.5) / W, (j + 0.5) / H). Texel values are the file's 8-bit values / 255 (16-bit
+grey / 65535), with no sRGB decoding; alpha is dropped.
+
+Texel selection follows the OpenGL 4.6 core specification, section 8.14.2 ("Coordinate
+Wrapping and Texel Selection"), and level-of-detail selection section 8.14.1:
+
+- nearest : i = wrap(floor(u W)), j = wrap(floor(v H));
+- bilinear: x = u W - 1/2, i0 = floor(x), alpha = frac(x) (likewise y, j0, beta); the
+  four texels (i0, j0), (i0 + 1, j0), (i0, j0 + 1), (i0 + 1, j0 + 1) are wrapped
+  independently and blended with weights (1 - alpha)(1 - beta), alpha (1 - beta), ...;
+- trilinear (GL_LINEAR_MIPMAP_LINEAR): rho = max(|(W du/dx, H dv/dx)|, |(W du/dy, H
+  dv/dy)|) with the level-0 size, lambda = log2(rho); lambda <= 0 magnifies (bilinear at
+  level 0, GL_LINEAR magnification); otherwise d = min(lambda, q) with q the last level,
+  bilinear at floor(d) and floor(d) + 1 (clamped to q) blended by frac(d).
+
+Wrap modes are GL_REPEAT, GL_CLAMP_TO_EDGE and GL_MIRRORED_REPEAT, applied to integer
+texel indices. Coordinates are worked in float64 and never reduced "mod 1" before the
+floor: u = 1e6 + f selects exactly the texels and weights that f does.
+
+Textures travel to the kernels as one :class:`TexturePack` of four flat arrays (see
+:func:`pack`), which every compiled function takes explicitly, in this order:
+
+- ``texels``  : (N, 3) float32, every level of every texture, each level row-major with
+  its rows bottom to top (row j is the texel row centred at v = (j + 0.5) / h);
+- ``levels``  : (L, 3) int64 per level: [offset of its first texel in ``texels``, w, h];
+- ``textures``: (T, 4) int64 per texture: [its first row in ``levels``, number of
+  levels, WRAP_*, FILTER_*];
+- ``scales``  : (T, 2) float64 per texture: the factors u and v are multiplied by.
+
+The one entry point the kernels call is :func:`sample`; bump mapping uses
+:func:`sample_height_gradient`. Both run per pixel: scalar float64 arithmetic, no
+allocation, no Python objects.
+"""
+import math
+import os
+import pathlib
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from PIL import Image
+
+from .errors import ScanlineError
+
+# Wrap modes (the registry of modes: one place).
+WRAP_REPEAT, WRAP_CLAMP, WRAP_MIRROR = 0, 1, 2
+WRAP_MODES = {"repeat": WRAP_REPEAT, "clamp": WRAP_CLAMP, "mirror": WRAP_MIRROR}
+
+# Filters (the registry of filters: one place).
+FILTER_NEAREST, FILTER_BILINEAR, FILTER_TRILINEAR = 0, 1, 2
+FILTER_MODES = {"nearest": FILTER_NEAREST, "bilinear": FILTER_BILINEAR,
+                "trilinear": FILTER_TRILINEAR}
+
+# Column layouts of the pack's tables.
+LEVEL_OFFSET, LEVEL_WIDTH, LEVEL_HEIGHT = 0, 1, 2
+TEX_FIRST_LEVEL, TEX_N_LEVELS, TEX_WRAP, TEX_FILTER = 0, 1, 2, 3
+
+#: The level of detail returned when rho is 0 (or not a number): "infinitely magnified",
+#: a large negative number instead of log2(0) = -inf, so no NaN can follow from it.
+LOD_MIN = -1e30
+#: Texel-space coordinates at least this large (in magnitude) are reduced by the wrap
+#: period with fmod, which is exact, before the floor; below it float64's floor is
+#: exact and its integer fits int64. Every float64 at or above 2**52 is an integer.
+COORD_REDUCE = 2.0 ** 52
+#: Largest value of a 16-bit grey texel (I;16 and I images): its texel value is v / this.
+GREY16_MAX = 65535.0
+#: Largest value of an 8-bit channel: the texel value is v / this.
+CHANNEL8_MAX = 255.0
+
+
+class TextureError(ScanlineError):
+    """An image file that cannot be used as a texture. The message is one line naming the
+    file: ``checker.png: not an image Pillow can read``. ``path`` and ``message`` are kept
+    so that the scene loader can re-raise it with the key it came from."""
+
+    def __init__(self, path, message):
+        self.path = str(path)
+        self.message = message
+        super().__init__(f"{self.path}: {message}")
+
+
+# --------------------------------------------------------------------------- decoding
+
+
+def _reason(exc):
+    """The human part of an exception, without ``[Errno N]`` noise."""
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    return str(exc) or type(exc).__name__
+
+
+def _picture_to_float(picture):
+    """A loaded Pillow image as an (H, W, 3) float32 array in [0, 1], row 0 at the top.
+
+    16-bit and 32-bit integer grey (``I;16*``, ``I``) are divided by 65535 (values
+    outside 0..65535 clipped), replicated to three channels; every other mode goes
+    through Pillow's ``convert("RGB")`` (L/LA grey replicated, P through its palette,
+    alpha dropped without compositing) and is divided by 255.
+    """
+    mode = picture.mode
+    if mode.startswith("I;16") or mode == "I":
+        grey = np.asarray(picture).astype(np.float32)
+        grey = np.clip(grey, 0.0, GREY16_MAX) / np.float32(GREY16_MAX)
+        return np.repeat(grey[:, :, None], 3, axis=2)
+    if mode == "P" and "transparency" in picture.info:
+        picture = picture.convert("RGBA")  # the documented route for palette alpha
+    if mode == "PA":
+        picture = picture.convert("RGBA")
+    if picture.mode != "RGB":
+        picture = picture.convert("RGB")
+    return np.asarray(picture, dtype=np.uint8).astype(np.float32) / np.float32(CHANNEL8_MAX)
+
+
+def load_image(path):
+    """Decode an image file into texel values.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        PNG, JPEG, TGA (RLE too; Pillow honours its origin bit), BMP, or anything else
+        Pillow reads; for an animation the first frame. Modes RGB, RGBA (alpha dropped),
+        L and LA (grey replicated), P (through the palette), I;16 (/ 65535). The EXIF
+        orientation tag is not applied (the stored pixel order is used, as OpenGL
+        loaders do).
+
+    Returns
+    -------
+    numpy.ndarray, shape (H, W, 3), dtype float32, C-contiguous
+        Values in [0, 1] (value / 255). Rows are stored bottom to top: row j is the texel
+        row centred at v = (j + 0.5) / H, so row 0 is the image's last (bottom) row.
+
+    Raises
+    ------
+    TextureError
+        ``x.png: no such file``, ``x.png: is a folder, not an image file``,
+        ``x.png: not an image Pillow can read``, ``x.png: cannot read image: <reason>``,
+        ``x.png: image has no pixels``.
+    """
+    name = os.fspath(path)
+    try:
+        picture = Image.open(name)
+    except FileNotFoundError as exc:
+        raise TextureError(name, "no such file") from exc
+    except IsADirectoryError as exc:
+        raise TextureError(name, "is a folder, not an image file") from exc
+    except Image.UnidentifiedImageError as exc:
+        raise TextureError(name, "not an image Pillow can read") from exc
+    except Exception as exc:  # permissions, decompression bombs, plugin parse errors
+        raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
+    with picture:
+        try:
+            picture.load()
+            rgb = _picture_to_float(picture)
+        except Exception as exc:  # truncated or corrupt data, unsupported mode
+            raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
+    if rgb.shape[0] == 0 or rgb.shape[1] == 0:
+        raise TextureError(name, "image has no pixels")
+    return np.ascontiguousarray(rgb[::-1])
+
+
+# --------------------------------------------------------------------------- mipmaps
+
+
+def _box_taps(n):
+    """Exact box-filter taps from n texels to m = max(1, n // 2) along one axis.
+
+    Output texel k covers input coordinates [k n / m, (k + 1) n / m); input texel i
+    covers [i, i + 1). In units of 1/m both ends are integers, so the overlaps are exact
+    integers and the weights overlap / n exact rationals (summing to 1 per output).
+
+    Returns (index (m, T) int64, weight (m, T) float64); taps past the end have weight 0.
+    """
+    m = max(1, n // 2)
+    k = np.arange(m, dtype=np.int64)
+    start = k * n                       # output k's interval, in units of 1/m
+    stop = start + n
+    taps = n // m + 2                   # an output spans n/m <= 3 inputs: at most 4 touched
+    index = (start // m)[:, None] + np.arange(taps, dtype=np.int64)[None, :]
+    lo = np.maximum(index * m, start[:, None])
+    hi = np.minimum((index + 1) * m, stop[:, None])
+    weight = np.clip(hi - lo, 0, None).astype(np.float64) / n
+    return np.minimum(index, n - 1), weight
+
+
+def _downsample(level, axis):
+    """``level`` (h, w, 3) float64 box-filtered to half size (at least 1) along ``axis``."""
+    n = level.shape[axis]
+    if n == 1:
+        return level
+    index, weight = _box_taps(n)
+    taken = np.take(level, index, axis=axis)       # the axis becomes (m, T)
+    shape = [1] * taken.ndim
+    shape[axis], shape[axis + 1] = weight.shape
+    return (taken * weight.reshape(shape)).sum(axis=axis + 1)
+
+
+def _level0(image):
+    """``image`` checked and converted to a level: (h, w, 3) float32, C-contiguous."""
+    image = np.asarray(image)
+    if image.ndim != 3 or image.shape[2] != 3 or image.shape[0] < 1 or image.shape[1] < 1:
+        raise ValueError(f"expected an (h, w, 3) array with h, w >= 1, got shape {image.shape}")
+    return np.ascontiguousarray(image, dtype=np.float32)
+
+
+def build_mipmaps(level0):
+    """The box-filtered mipmap pyramid of a texture, level 0 first, down to 1 x 1.
+
+    Level k + 1 of a w x h level k is max(1, w // 2) x max(1, h // 2) (OpenGL's sizes,
+    floor(w / 2^k)); each of its texels is the area-weighted mean of the texels of
+    level k it covers, with exact area weights for odd sizes (5 wide to 2 wide: each
+    output covers 2.5 inputs), so every level has level 0's mean. The chain is computed
+    in float64 from level 0 and each level rounded once to float32.
+
+    Parameters
+    ----------
+    level0 : numpy.ndarray, shape (h, w, 3), float
+        Rows bottom to top, as :func:`load_image` returns.
+
+    Returns
+    -------
+    list of numpy.ndarray, shape (h_k, w_k, 3), dtype float32, C-contiguous
+        floor(log2(max(w, h))) + 1 levels.
+    """
+    levels = [_level0(level0)]
+    current = np.asarray(level0, dtype=np.float64)
+    while current.shape[0] > 1 or current.shape[1] > 1:
+        current = _downsample(_downsample(current, 0), 1)
+        levels.append(np.ascontiguousarray(current, dtype=np.float32))
+    return levels
+
+
+# --------------------------------------------------------------------------- textures
+
+
+@dataclass
+class Texture:
+    """One texture ready to pack.
+
+    levels : list of (h_k, w_k, 3) float32 arrays, rows bottom to top; one level for
+             nearest and bilinear, the full pyramid (:func:`build_mipmaps`) for trilinear
+    wrap   : WRAP_* ;  filter : FILTER_*
+    scale  : (2,) float64, the factors u and v are multiplied by before sampling
+    name   : where it came from (the image path), for messages
+    """
+
+    levels: list
+    wrap: int
+    filter: int
+    scale: np.ndarray
+    name: str
+
+
+def _mode(value, registry, what, name):
+    """A filter or wrap name (or its value) from ``registry`` as its integer value."""
+    if isinstance(value, str) and value in registry:
+        return registry[value]
+    if not isinstance(value, (bool, np.bool_)) and isinstance(value, (int, np.integer)) \
+            and int(value) in registry.values():
+        return int(value)
+    choices = ", ".join(registry)
+    raise TextureError(name, f"{what}: must be one of {choices}, got {value!r}")
+
+
+def _scale(value, name):
+    """``scale`` (a number or two) as a (2,) float64 array of finite numbers."""
+    try:
+        scale = np.broadcast_to(np.asarray(value, dtype=np.float64), (2,)).copy()
+    except (TypeError, ValueError):
+        raise TextureError(name, f"scale: expected a number or [su, sv], got {value!r}") from None
+    if not np.all(np.isfinite(scale)):
+        raise TextureError(name, f"scale: must be finite numbers, got {value!r}")
+    return scale
+
+
+def make_texture(image, filter="trilinear", wrap="repeat", scale=(1.0, 1.0), name="<array>"):
+    """A :class:`Texture` from an (h, w, 3) array of texel values (rows bottom to top).
+
+    ``filter`` and ``wrap`` are names from FILTER_MODES and WRAP_MODES (or their values);
+    ``scale`` a number or (su, sv). Mipmaps are built only for trilinear filtering.
+    """
+    filt = _mode(filter, FILTER_MODES, "filter", name)
+    wrap_mode = _mode(wrap, WRAP_MODES, "wrap", name)
+    if filt == FILTER_TRILINEAR:
+        levels = build_mipmaps(image)
+    else:
+        levels = [_level0(image)]
+    return Texture(levels=levels, wrap=wrap_mode, filter=filt, scale=_scale(scale, name),
+                   name=str(name))
+
+
+# Decoded images and pyramids, keyed by (resolved path, mtime_ns, size, need_mips). An
+# entry's arrays are read-only, so textures sharing them cannot alter one another.
+_CACHE = {}
+_CACHE_LOCK = threading.Lock()
+
+
+def clear_cache():
+    """Forget every decoded image and pyramid (for tests and long-running processes)."""
+    with _CACHE_LOCK:
+        _CACHE.clear()
+
+
+def _cached_levels(path, need_mips):
+    """The levels of the image at ``path``: level 0 alone, or the pyramid, decoded once
+    per (resolved path, modification time, size)."""
+    name = os.fspath(path)
+    try:
+        resolved = str(pathlib.Path(name).resolve())
+        info = os.stat(resolved)
+    except FileNotFoundError as exc:
+        raise TextureError(name, "no such file") from exc
+    except OSError as exc:
+        raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
+    stamp = (info.st_mtime_ns, info.st_size)
+    key = (resolved,) + stamp + (bool(need_mips),)
+    with _CACHE_LOCK:
+        hit = _CACHE.get(key)
+        other = _CACHE.get((resolved,) + stamp + (not need_mips,))
+    if hit is not None:
+        return hit
+    # The other flavour of the same file saves the decode: its level 0 is this one's.
+    level0 = other[0] if other is not None else load_image(name)
+    levels = tuple(build_mipmaps(level0)) if need_mips else (level0,)
+    for level in levels:
+        level.setflags(write=False)
+    with _CACHE_LOCK:
+        # Entries for older versions of this file are dead: drop them.
+        for old in [k for k in _CACHE if k[0] == resolved and k[1:3] != stamp]:
+            del _CACHE[old]
+        _CACHE[key] = levels
+    return levels
+
+
+def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1)):
+    """Load an image file as a :class:`Texture`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The image (see :func:`load_image`).
+    filter : {"nearest", "bilinear", "trilinear"}
+        Trilinear builds the mipmap pyramid; the others keep level 0 only.
+    wrap : {"repeat", "clamp", "mirror"}
+    scale : number or (2,) numbers
+        u and v are multiplied by these before sampling (``scale: [4, 4]`` repeats the
+        image four times across the UV square).
+
+    The decoded image (and its pyramid) is cached in-process by (resolved path,
+    modification time, size, whether mipmaps are needed): a scene that uses one image
+    twice decodes it once. The level arrays are shared and read-only.
+
+    Raises
+    ------
+    TextureError
+        The file cannot be read (see :func:`load_image`), or an unknown filter or wrap
+        name, or a scale that is not finite.
+    """
+    name = os.fspath(path)
+    filt = _mode(filter, FILTER_MODES, "filter", name)
+    wrap_mode = _mode(wrap, WRAP_MODES, "wrap", name)
+    scale = _scale(scale, name)
+    levels = _cached_levels(name, filt == FILTER_TRILINEAR)
+    return Texture(levels=list(levels), wrap=wrap_mode, filter=filt, scale=scale, name=name)
+
+
+# --------------------------------------------------------------------------- packing
+
+
+@dataclass
+class TexturePack:
+    """Every texture of a scene as the four flat arrays the kernels take.
+
+    texels   : (N, 3) float32, all levels of all textures, each row-major, rows bottom to top
+    levels   : (L, 3) int64 [offset into texels, width, height] per level
+    textures : (T, 4) int64 [first row in levels, number of levels, WRAP_*, FILTER_*]
+    scales   : (T, 2) float64 [su, sv] per texture
+
+    Texture t of the scene is row t of ``textures``. With no textures the arrays have
+    zero rows but the same dtypes and ndim, so kernels compile to one signature.
+    """
+
+    texels: np.ndarray
+    levels: np.ndarray
+    textures: np.ndarray
+    scales: np.ndarray
+
+    @property
+    def arrays(self):
+        """(texels, levels, textures, scales), in the order the compiled functions take."""
+        return self.texels, self.levels, self.textures, self.scales
+
+    def __len__(self):
+        return self.textures.shape[0]
+
+
+def pack(textures):
+    """Concatenate :class:`Texture` objects into one :class:`TexturePack` (order kept)."""
+    textures = list(textures)
+    blocks, level_rows, texture_rows, scale_rows = [], [], [], []
+    offset = 0
+    for tex in textures:
+        if not tex.levels:
+            raise ValueError(f"texture {tex.name!r} has no levels")
+        texture_rows.append((len(level_rows), len(tex.levels), int(tex.wrap), int(tex.filter)))
+        scale_rows.append(np.asarray(tex.scale, dtype=np.float64).reshape(2))
+        for level in tex.levels:
+            h, w = level.shape[0], level.shape[1]
+            blocks.append(np.asarray(level, dtype=np.float32).reshape(h * w, 3))
+            level_rows.append((offset, w, h))
+            offset += h * w
+    texels = np.concatenate(blocks) if blocks else np.zeros((0, 3), dtype=np.float32)
+    return TexturePack(
+        texels=np.ascontiguousarray(texels, dtype=np.float32),
+        levels=np.array(level_rows, dtype=np.int64).reshape(-1, 3),
+        textures=np.array(texture_rows, dtype=np.int64).reshape(-1, 4),
+        scales=np.array(scale_rows, dtype=np.float64).reshape(-1, 2),
+    )
+
+
+# --------------------------------------------------------------------------- device functions
+
+
+@njit(cache=True, forceinline=True)
+def wrap_index(i, n, mode):
+    """Integer texel index i wrapped into [0, n) by WRAP_* ``mode``.
+
+    repeat: i mod n (floored, so -1 -> n - 1); clamp: to [0, n - 1] (GL_CLAMP_TO_EDGE);
+    mirror: GL_MIRRORED_REPEAT, period 2n, k = i mod 2n and k in [n, 2n) -> 2n - 1 - k
+    (computed as r = i mod n, reversed to n - 1 - r when floor(i / n) is odd).
+    Indices already in [0, n) return at once, with no division.
+    """
+    if 0 <= i < n:  # every mode leaves [0, n) as it is
+        return i
+    if n <= 0:  # no texels (never so in a pack)
+        return 0
+    if mode == WRAP_CLAMP:
+        return 0 if i < 0 else n - 1
+    q = i // n  # floored: i = q n + r with r in [0, n)
+    r = i - q * n
+    if mode == WRAP_MIRROR and q % 2 != 0:  # odd periods run backwards
+        return n - 1 - r
+    return r
+
+
+@njit(cache=True, forceinline=True)
+def _reduce(x, n, mode):
+    """Texel-space coordinate x (float64) made safe to floor into an int64 without
+    changing the texels or weights it selects under WRAP_* ``mode`` for size n.
+
+    clamp: limited to [-1, n + 1]; repeat and mirror: if |x| >= COORD_REDUCE, reduced
+    by the wrap period (n, 2n) with fmod, which is exact. NaN and inf give 0.
+    """
+    if x != x:
+        return 0.0
+    if mode == WRAP_CLAMP:
+        return min(max(x, -1.0), n + 1.0)
+    if abs(x) < COORD_REDUCE:
+        return x
+    period = float(n) if mode == WRAP_REPEAT else 2.0 * n
+    r = np.fmod(x, period)
+    if r != r:
+        return 0.0
+    return r
+
+
+@njit(cache=True, forceinline=True)
+def _nearest_axis(x, n, mode):
+    """The wrapped texel index floor(x) of texel-space coordinate x = u n (nearest)."""
+    return wrap_index(np.int64(math.floor(_reduce(x, n, mode))), n, mode)
+
+
+@njit(cache=True, forceinline=True)
+def _linear_axis(x, n, mode):
+    """Bilinear taps along one axis at x = u n - 1/2: (i0, i0 + 1) wrapped
+    independently, and the weight alpha = frac(x) of the second."""
+    x = _reduce(x, n, mode)
+    f = math.floor(x)
+    i = np.int64(f)
+    return wrap_index(i, n, mode), wrap_index(i + 1, n, mode), x - f
+
+
+@njit(cache=True, forceinline=True)
+def fetch(texels, levels, level_row, i, j):
+    """Texel (i, j) of the level in row ``level_row`` of ``levels``; i, j already wrapped.
+
+    i : column (u direction), j : row counted from the bottom (v direction).
+    Returns (r, g, b) float64.
+    """
+    k = levels[level_row, LEVEL_OFFSET] + j * levels[level_row, LEVEL_WIDTH] + i
+    return float(texels[k, 0]), float(texels[k, 1]), float(texels[k, 2])
+
+
+@njit(cache=True, forceinline=True)
+def _filter_level(texels, levels, row, mode, linear, u, v):
+    """Nearest (``linear`` False) or bilinear sample of the level in row ``row`` of
+    ``levels`` at scaled (u, v), wrap ``mode``. Returns (r, g, b) float64.
+
+    The four taps are always read (nearest: one texel with weights 1, 0, 0, 0, which
+    gives that texel exactly) so that the arrays are used on one straight path: Numba
+    then prunes their reference counting, which costs more than the extra reads.
+    """
+    off = levels[row, LEVEL_OFFSET]
+    w = levels[row, LEVEL_WIDTH]
+    h = levels[row, LEVEL_HEIGHT]
+    if linear:
+        i0, i1, a = _linear_axis(u * w - 0.5, w, mode)
+        j0, j1, b = _linear_axis(v * h - 0.5, h, mode)
+    else:
+        i0 = _nearest_axis(u * w, w, mode)
+        j0 = _nearest_axis(v * h, h, mode)
+        i1, j1, a, b = i0, j0, 0.0, 0.0
+    r00, g00, b00 = fetch(texels, levels, row, i0, j0)
+    r10, g10, b10 = fetch(texels, levels, row, i1, j0)
+    r01, g01, b01 = fetch(texels, levels, row, i0, j1)
+    r11, g11, b11 = fetch(texels, levels, row, i1, j1)
+    w00 = (1.0 - a) * (1.0 - b)
+    w10 = a * (1.0 - b)
+    w01 = (1.0 - a) * b
+    w11 = a * b
+    return (w00 * r00 + w10 * r10 + w01 * r01 + w11 * r11,
+            w00 * g00 + w10 * g10 + w01 * g01 + w11 * g11,
+            w00 * b00 + w10 * b10 + w01 * b01 + w11 * b11)
+
+
+@njit(cache=True, forceinline=True)
+def _level_row(textures, t, level):
+    """Row in ``levels`` of mip level ``level`` of texture t (clamped to its levels)."""
+    last = textures[t, TEX_N_LEVELS] - 1
+    return textures[t, TEX_FIRST_LEVEL] + max(min(level, last), 0)
+
+
+@njit(cache=True)
+def sample_nearest(texels, levels, textures, scales, t, level, u, v):
+    """Nearest texel of mip ``level`` of texture t at (u, v), already scaled.
+
+    i = wrap(floor(u W)), j = wrap(floor(v H)) (GL 4.6 section 8.14.2); ``level`` is
+    clamped to the texture's levels. Returns (r, g, b) float64.
+    """
+    return _filter_level(texels, levels, _level_row(textures, t, level),
+                         textures[t, TEX_WRAP], False, u, v)
+
+
+@njit(cache=True)
+def sample_bilinear(texels, levels, textures, scales, t, level, u, v):
+    """Bilinear sample of mip ``level`` of texture t at (u, v), already scaled.
+
+    x = u W - 1/2, i0 = floor(x), alpha = frac(x) (likewise y, j0, beta); the four texels
+    wrapped independently (GL 4.6 section 8.14.2). At a texel centre it returns that
+    texel exactly. ``level`` is clamped to the texture's levels. Returns (r, g, b) float64.
+    """
+    return _filter_level(texels, levels, _level_row(textures, t, level),
+                         textures[t, TEX_WRAP], True, u, v)
+
+
+@njit(cache=True, forceinline=True)
+def _lambda(w, h, dudx, dvdx, dudy, dvdy):
+    """lambda = log2(rho) for a w x h level 0 and derivatives of scaled coordinates;
+    LOD_MIN where rho is 0 (or below 1e-154, where rho^2 underflows) or NaN."""
+    ax = w * dudx
+    ay = h * dvdx
+    bx = w * dudy
+    by = h * dvdy
+    rho2 = max(ax * ax + ay * ay, bx * bx + by * by)  # rho^2: log2(rho) = log2(rho^2) / 2
+    if rho2 > 0.0:
+        return 0.5 * math.log2(rho2)
+    return LOD_MIN
+
+
+@njit(cache=True)
+def lod(texels, levels, textures, scales, t, dudx, dvdx, dudy, dvdy):
+    """Level of detail lambda = log2(rho) of texture t (GL 4.6 section 8.14.1).
+
+    The derivatives are those of the unscaled (u, v) per pixel (the caller's
+    interpolants); the texture's scale is applied here. rho = max(sqrt((W du/dx)^2 +
+    (H dv/dx)^2), sqrt((W du/dy)^2 + (H dv/dy)^2)) with W, H of level 0. rho = 0 (or NaN
+    derivatives) gives LOD_MIN, never NaN; infinite derivatives give +inf.
+    """
+    first = textures[t, TEX_FIRST_LEVEL]
+    su = scales[t, 0]
+    sv = scales[t, 1]
+    return _lambda(float(levels[first, LEVEL_WIDTH]), float(levels[first, LEVEL_HEIGHT]),
+                   dudx * su, dvdx * sv, dudy * su, dvdy * sv)
+
+
+@njit(cache=True, forceinline=True)
+def _mip_levels(lam, count):
+    """GL_LINEAR_MIPMAP_LINEAR's choice for lambda ``lam`` and ``count`` levels: (lower
+    level, weight of the next one). lambda <= 0 magnifies: (0, 0)."""
+    if not lam > 0.0 or count <= 1:
+        return 0, 0.0
+    q = count - 1
+    d = min(lam, float(q))
+    fd = math.floor(d)
+    lo = np.int64(fd)
+    if lo >= q:
+        return q, 0.0
+    return lo, d - fd
+
+
+@njit(cache=True)
+def sample(texels, levels, textures, scales, t, u, v, dudx, dvdx, dudy, dvdy):
+    """The colour of texture t at (u, v): the one entry point of the kernels.
+
+    u, v          : float64 texture coordinates as interpolated (unscaled)
+    dudx ... dvdy : their derivatives per pixel (screen x and y), used by trilinear
+                    filtering alone
+    The texture's scale multiplies (u, v) and the derivatives; then nearest and bilinear
+    sample level 0, and trilinear selects lambda (see :func:`lod`): lambda <= 0 samples
+    level 0 bilinear, else d = min(lambda, q), bilinear at floor(d) and min(floor(d) + 1,
+    q) blended by frac(d) (GL_LINEAR_MIPMAP_LINEAR). Returns (r, g, b) float64.
+    """
+    first = textures[t, TEX_FIRST_LEVEL]
+    count = textures[t, TEX_N_LEVELS]
+    mode = textures[t, TEX_WRAP]
+    filt = textures[t, TEX_FILTER]
+    su = scales[t, 0]
+    sv = scales[t, 1]
+    w0 = float(levels[first, LEVEL_WIDTH])
+    h0 = float(levels[first, LEVEL_HEIGHT])
+    lo = 0
+    frac = 0.0
+    if filt == FILTER_TRILINEAR:
+        lo, frac = _mip_levels(_lambda(w0, h0, dudx * su, dvdx * sv, dudy * su, dvdy * sv),
+                               count)
+    linear = filt != FILTER_NEAREST
+    us = u * su
+    vs = v * sv
+    # One level, or two blended; a loop rather than a branch keeps the arrays on one
+    # straight path (see _filter_level).
+    r = 0.0
+    g = 0.0
+    b = 0.0
+    for tap in range(2 if frac > 0.0 else 1):
+        weight = frac if tap == 1 else 1.0 - frac
+        cr, cg, cb = _filter_level(texels, levels, first + lo + tap, mode, linear, us, vs)
+        r += weight * cr
+        g += weight * cg
+        b += weight * cb
+    return r, g, b
+
+
+@njit(cache=True)
+def sample_height_gradient(texels, levels, textures, scales, t, u, v):
+    """Gradient (dh/du, dh/dv) of texture t's luminance h, for bump maps.
+
+    h is the mean of r, g and b (the grey value of a grey image) of level-0 bilinear
+    samples. Central differences one texel apart in the scaled coordinates
+    s = (su u, sv v): dh/ds_u = (h(s_u + 1/W) - h(s_u - 1/W)) W / 2, likewise v with H;
+    then the chain rule, dh/du = su dh/ds_u and dh/dv = sv dh/ds_v. Units: height
+    (texel value, 0..1) per unit of the unscaled u and v. Returns a float64 pair.
+    """
+    first = textures[t, TEX_FIRST_LEVEL]
+    mode = textures[t, TEX_WRAP]
+    su = scales[t, 0]
+    sv = scales[t, 1]
+    w = float(levels[first, LEVEL_WIDTH])
+    h = float(levels[first, LEVEL_HEIGHT])
+    us = u * su
+    vs = v * sv
+    du = 1.0 / max(w, 1.0)
+    dv = 1.0 / max(h, 1.0)
+    r1, g1, b1 = _filter_level(texels, levels, first, mode, True, us + du, vs)
+    r0, g0, b0 = _filter_level(texels, levels, first, mode, True, us - du, vs)
+    r3, g3, b3 = _filter_level(texels, levels, first, mode, True, us, vs + dv)
+    r2, g2, b2 = _filter_level(texels, levels, first, mode, True, us, vs - dv)
+    dhdu = ((r1 + g1 + b1) - (r0 + g0 + b0)) * (w / 6.0)
+    dhdv = ((r3 + g3 + b3) - (r2 + g2 + b2)) * (h / 6.0)
+    return dhdu * su, dhdv * sv
