@@ -423,6 +423,13 @@ def pack(textures):
 
 
 # --------------------------------------------------------------------------- device functions
+#
+# Per-pixel code. Two rules keep it cheap under Numba: the private helpers are
+# ``forceinline`` (LLVM's alwaysinline), so a public function compiles to one body with
+# no calls and no error paths; and the arrays are read on one straight path (no array
+# read only inside an ``if``), so Numba's reference-count pruning removes every
+# incref/decref of them. Either one broken costs four atomic reference-count updates a
+# call, more than a bilinear sample itself.
 
 
 @njit(cache=True, forceinline=True)
@@ -504,7 +511,6 @@ def _filter_level(texels, levels, row, mode, linear, u, v):
     gives that texel exactly) so that the arrays are used on one straight path: Numba
     then prunes their reference counting, which costs more than the extra reads.
     """
-    off = levels[row, LEVEL_OFFSET]
     w = levels[row, LEVEL_WIDTH]
     h = levels[row, LEVEL_HEIGHT]
     if linear:

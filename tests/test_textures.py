@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from numba import typeof
+from numba import njit, typeof
 from PIL import Image
 
 from renderer import textures as tx
@@ -694,6 +694,28 @@ def test_empty_pack_has_the_kernel_dtypes():
     full = tx.pack([tx.make_texture(grid_image(4, 4))])
     # One Numba signature for both: the kernels compile once.
     assert [typeof(a) for a in empty.arrays] == [typeof(a) for a in full.arrays]
+
+
+@njit(cache=False)
+def _kernel(texels, levels, textures, scales, t, us, vs, out):
+    """A stand-in for a raster kernel: one sample per entry, from compiled code."""
+    for k in range(us.shape[0]):
+        r, g, b = tx.sample(texels, levels, textures, scales, t, us[k], vs[k],
+                            0.01, 0.0, 0.0, 0.01)
+        out[k, 0] = r
+        out[k, 1] = g
+        out[k, 2] = b
+
+
+def test_sample_runs_inside_compiled_code():
+    image = np.random.default_rng(17).random((32, 32, 3)).astype(np.float32)
+    arrays = packed(image, filter="trilinear", wrap="mirror", scale=(3.0, 2.0))
+    us = np.linspace(-2.0, 2.0, 101)
+    vs = np.linspace(3.0, -1.0, 101)
+    out = np.zeros((101, 3))
+    _kernel(*arrays, 0, us, vs, out)
+    expected = [tx.sample(*arrays, 0, u, v, 0.01, 0.0, 0.0, 0.01) for u, v in zip(us, vs)]
+    np.testing.assert_array_equal(out, np.array(expected))
 
 
 def test_pack_layout_and_two_textures():
