@@ -84,7 +84,7 @@ def light_tables(lights):
             np.array(points, dtype=np.float64).reshape(-1, 9))
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def normalize3(x, y, z):
     """(x, y, z) scaled to unit length; a vector shorter than MIN_NORMAL_LENGTH gives 0."""
     n = math.sqrt(x * x + y * y + z * z)
@@ -94,7 +94,7 @@ def normalize3(x, y, z):
     return x * inv, y * inv, z * inv
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular):
     """Diffuse factor max(N.L, 0) and specular factor max(R.V, 0)^shininess of one light."""
     ndl = nx * lx + ny * ly + nz * lz
@@ -110,7 +110,7 @@ def _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular):
     return ndl, spec
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights):
     """The diffuse-plus-ambient light D and specular light S at one surface point.
 
@@ -158,7 +158,7 @@ def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptl
     return dr, dg, db, sr, sg, sb
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def view_vector(px, py, pz, eye, view_dir, ortho):
     """Unit vector toward the eye: constant ``view_dir`` for orthographic cameras."""
     if ortho:
