@@ -32,7 +32,22 @@ def view_space_normals(size):
     return np.stack([x, y, z], axis=-1)
 
 
+_CACHE = {}
+
+
 def phong_map(material_row, view_rot, ambient, dirlights, size):
+    """:func:`compute_phong_map`, cached on its inputs: a scene rendered again (a
+    benchmark, an animation with a still camera) does not tabulate its maps again."""
+    key = (material_row.tobytes(), view_rot.tobytes(), ambient.tobytes(),
+           dirlights.tobytes(), int(size))
+    if key not in _CACHE:
+        if len(_CACHE) > 64:
+            _CACHE.clear()
+        _CACHE[key] = compute_phong_map(material_row, view_rot, ambient, dirlights, size)
+    return _CACHE[key]
+
+
+def compute_phong_map(material_row, view_rot, ambient, dirlights, size):
     """The (D, S) maps of one material: two (size, size, 3) float32 arrays.
 
     material_row : a row of shading.material_table;  view_rot : (3, 3) world to view

@@ -136,24 +136,49 @@ def _mapped_normal(nx, ny, nz, cur, w, mat, u, v, dudx, dvdx, dudy, dvdy, texels
                               nz - k * (hu * tz + hv * bz))
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales):
     """D and S of a phong map or matcap: one lookup at the view-space normal.
 
     The map is indexed like a sphere map: (u, v) = (0.5 + 0.5 n_x, 0.5 + 0.5 n_y) with
     n in view space (x right, y up, z toward the viewer); see renderer/lightmaps.py.
+    Sampled bilinear from level 0 with clamping, whatever the map's filter: a phong map's D
+    and S are two textures of one size, so the weights and addresses serve both.
     """
     vx = view_rot[0, 0] * nx + view_rot[0, 1] * ny + view_rot[0, 2] * nz
     vy = view_rot[1, 0] * nx + view_rot[1, 1] * ny + view_rot[1, 2] * nz
-    u = 0.5 + 0.5 * vx
-    v = 0.5 + 0.5 * vy
-    dr, dg, db = textures.sample(texels, levels, tex_table, tex_scales, int(mat[MAT_LIGHT_MAP]),
-                                 u, v, 0.0, 0.0, 0.0, 0.0)
+    tid = int(mat[MAT_LIGHT_MAP])
     sid = int(mat[MAT_LIGHT_MAP_S])
+    row = tex_table[tid, textures.TEX_FIRST_LEVEL]
+    base = levels[row, textures.LEVEL_OFFSET]
+    width = levels[row, textures.LEVEL_WIDTH]
+    height = levels[row, textures.LEVEL_HEIGHT]
+    x = min(max((0.5 + 0.5 * vx) * width - 0.5, 0.0), width - 1.0)
+    y = min(max((0.5 + 0.5 * vy) * height - 0.5, 0.0), height - 1.0)
+    i0 = min(int(x), width - 2) if width > 1 else 0
+    j0 = min(int(y), height - 2) if height > 1 else 0
+    a = x - i0
+    c = y - j0
+    i1 = min(i0 + 1, width - 1)
+    j1 = min(j0 + 1, height - 1)
+    w00, w10, w01, w11 = (1 - a) * (1 - c), a * (1 - c), (1 - a) * c, a * c
+    k00, k10 = j0 * width + i0, j0 * width + i1
+    k01, k11 = j1 * width + i0, j1 * width + i1
+    dr = (w00 * texels[base + k00, 0] + w10 * texels[base + k10, 0]
+          + w01 * texels[base + k01, 0] + w11 * texels[base + k11, 0])
+    dg = (w00 * texels[base + k00, 1] + w10 * texels[base + k10, 1]
+          + w01 * texels[base + k01, 1] + w11 * texels[base + k11, 1])
+    db = (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
+          + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2])
     sr = sg = sb = 0.0
     if sid >= 0:
-        sr, sg, sb = textures.sample(texels, levels, tex_table, tex_scales, sid, u, v,
-                                     0.0, 0.0, 0.0, 0.0)
+        base = levels[tex_table[sid, textures.TEX_FIRST_LEVEL], textures.LEVEL_OFFSET]
+        sr = (w00 * texels[base + k00, 0] + w10 * texels[base + k10, 0]
+              + w01 * texels[base + k01, 0] + w11 * texels[base + k11, 0])
+        sg = (w00 * texels[base + k00, 1] + w10 * texels[base + k10, 1]
+              + w01 * texels[base + k01, 1] + w11 * texels[base + k11, 1])
+        sb = (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
+              + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2])
     return dr, dg, db, sr, sg, sb
 
 
