@@ -3,6 +3,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from renderer import scene as scene_mod, variants
@@ -84,3 +85,37 @@ def test_second_process_loads_kernels_from_the_disk_cache(tmp_path):
     assert "data saved" in first
     assert "data saved" not in second
     assert "data loaded" in second
+
+
+def _textured(tmp_path, filter_):
+    from PIL import Image
+    import numpy as np
+
+    Image.fromarray(np.zeros((8, 8, 3), np.uint8)).save(tmp_path / "t.png")
+    return scene_mod.scene_from_dict({"objects": [{
+        "primitive": {"type": "plane"},
+        "material": {"texture": {"image": "t.png", "filter": filter_}}}]},
+        source="t.yaml", base_dir=tmp_path)
+
+
+def test_a_scene_without_textures_has_no_texture_stage():
+    v = variants.variant_for(make([ball("phong")]))
+    assert not v.need_uv and not v.textured and not v.need_lod
+    assert v.layout().uv == -1
+    assert not any("texel" in line for line in v.describe())
+
+
+def test_nearest_only_builds_no_mip_pyramid(tmp_path):
+    from renderer import pipeline, shading
+
+    s = _textured(tmp_path, "nearest")
+    v = variants.variant_for(s)
+    assert v.textured and not v.need_lod
+    table = pipeline._material_table(s)
+    pack = pipeline._texture_pack(s, table, np.identity(3), np.zeros(3), np.zeros((0, 6)))
+    assert pack.textures[:, 1].tolist() == [1]  # one level
+    trilinear = _textured(tmp_path, "trilinear")
+    assert variants.variant_for(trilinear).need_lod
+    pack = pipeline._texture_pack(trilinear, pipeline._material_table(trilinear),
+                                  np.identity(3), np.zeros(3), np.zeros((0, 6)))
+    assert pack.textures[:, 1].tolist() == [4]  # 8x8, 4x4, 2x2, 1x1
