@@ -64,19 +64,20 @@ def _outcode(c, g):
 
 
 @njit(cache=True)
-def vertex_attributes(pos, nrm, uvs, tangents, vert_mat, materials, eye, view_dir, ortho,
-                      ambient, dirlights, ptlights, col_d, col_s, uv, normal, wpos, tangent,
-                      size):
+def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, view_dir,
+                      ortho, ambient, dirlights, ptlights, col_d, col_s, uv, obj, normal, wpos,
+                      tangent, size):
     """Per-vertex attributes that the rasteriser interpolates, in the variant's Layout.
 
     pos, nrm : (V, 3) float64 world positions and world normals
     uvs      : (V, 2) float64 texture coordinates (zeros where a mesh has none)
     tangents : (V, 4) float64 world tangents and handedness (unused unless ``tangent``)
+    opos     : (V, 3) float64 object-space positions (unused unless ``obj``)
     vert_mat : (V,) int32 material row of each vertex
     col_d ... tangent : slot offsets of the Layout (-1 absent); size : slots per vertex
     Returns (V, size) float64: a ``gouraud`` vertex gets its lit colour (D and S apart
     when ``col_s`` is present, else D + S), a per-pixel vertex its unit normal, position
-    and tangent; every vertex its UVs.
+    and tangent; every vertex its UVs and object-space position.
     """
     nv = pos.shape[0]
     out = np.zeros((nv, size))
@@ -88,6 +89,8 @@ def vertex_attributes(pos, nrm, uvs, tangents, vert_mat, materials, eye, view_di
         if uv >= 0:
             out[i, uv] = uvs[i, 0]
             out[i, uv + 1] = uvs[i, 1]
+        if obj >= 0:
+            out[i, obj], out[i, obj + 1], out[i, obj + 2] = opos[i, 0], opos[i, 1], opos[i, 2]
         if mode == GOURAUD and col_d >= 0:
             px, py, pz = pos[i, 0], pos[i, 1], pos[i, 2]
             nx, ny, nz = shading.normalize3(nrm[i, 0], nrm[i, 1], nrm[i, 2])

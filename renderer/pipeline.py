@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import geometry, lightmaps, shading, tangents, textures, transforms, variants
+from . import (geometry, lightmaps, procedural, shading, tangents, textures, transforms,
+               variants)
 from .raster import bands, resolve, scanline
 from .tolerances import BAND_ROWS
 
@@ -122,33 +123,39 @@ def _load(spec, wrap=None):
 def _texture_pack(scene, table, view_rot, ambient, dirlights):
     """Load (or compute) every texture the scene's materials use and pack them.
 
-    Fills the texture columns of the material ``table`` with indices into the pack;
-    phong maps are computed here from the material and the scene's lights.
+    Fills the map columns of the material ``table``: an index into the TexturePack for
+    an image (phong maps are computed here from the material and the scene's lights), or
+    -2 - row for a procedural texture, a row of the returned procedural table; and every
+    row's normal matrix (object-space normal maps, procedural bump maps). Returns the
+    TexturePack and the (P, procedural.PARAMS_SIZE) float64 procedural table.
     """
-    found = []
+    found, rows = [], []
 
-    def add(texture):
-        found.append(texture)
+    def add(spec, wrap=None):
+        if variants.is_procedural(spec):
+            rows.append(procedural.pack(spec.name, spec.params))
+            return float(-2 - (len(rows) - 1))
+        found.append(spec if isinstance(spec, textures.Texture) else _load(spec, wrap))
         return float(len(found) - 1)
 
     for obj, row in zip(scene.objects, table):
         m = obj.material
+        t = obj.transform
+        model = transforms.model_matrix(t.translate, t.rotate, t.scale)
+        nmat = transforms.normal_matrix(model) * (-1.0 if obj.inside_out else 1.0)
+        row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = nmat.ravel()
         if getattr(m, "texture", None) is not None:
-            row[shading.MAT_TEXTURE] = add(_load(m.texture))
+            row[shading.MAT_TEXTURE] = add(m.texture)
         if getattr(m, "specular_map", None) is not None:
-            row[shading.MAT_SPECULAR_MAP] = add(_load(m.specular_map))
+            row[shading.MAT_SPECULAR_MAP] = add(m.specular_map)
         normal_map = getattr(m, "normal_map", None)
         if normal_map is not None:
-            row[shading.MAT_NORMAL_MAP] = add(_load(normal_map.texture))
+            row[shading.MAT_NORMAL_MAP] = add(normal_map.texture)
             if normal_map.space == "object":
-                t = obj.transform
-                model = transforms.model_matrix(t.translate, t.rotate, t.scale)
-                nmat = transforms.normal_matrix(model) * (-1.0 if obj.inside_out else 1.0)
                 row[shading.MAT_NORMAL_SPACE] = shading.NORMAL_OBJECT
-                row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = nmat.ravel()
         bump_map = getattr(m, "bump_map", None)
         if bump_map is not None:
-            row[shading.MAT_BUMP_MAP] = add(_load(bump_map.texture))
+            row[shading.MAT_BUMP_MAP] = add(bump_map.texture)
             row[shading.MAT_BUMP_STRENGTH] = bump_map.strength
         mode = int(row[shading.MAT_MODE])
         if mode == shading.PHONG_MAP:
@@ -159,8 +166,10 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
             row[shading.MAT_LIGHT_MAP_S] = add(textures.make_texture(s, "bilinear", "clamp",
                                                                      name="phong map S"))
         elif mode == shading.MATCAP:
-            row[shading.MAT_LIGHT_MAP] = add(_load(m.matcap, wrap="clamp"))
-    return textures.pack(found)
+            row[shading.MAT_LIGHT_MAP] = add(m.matcap, wrap="clamp")
+    table_rows = (np.array(rows, dtype=np.float64) if rows
+                  else np.zeros((0, procedural.PARAMS_SIZE)))
+    return textures.pack(found), table_rows
 
 
 def buffer_bytes_per_sample(variant):
@@ -183,21 +192,24 @@ def render(scene, threads=None, stats=None):
     view = transforms.look_at(cam.eye, cam.target, cam.up)
     proj = transforms.projection_matrix(cam, width / height)
     eye = np.asarray(cam.eye, dtype=np.float64)
-    view_dir = np.asarray(cam.eye, dtype=np.float64) - np.asarray(cam.target, dtype=np.float64)
-    view_dir = view_dir / np.linalg.norm(view_dir)
+    view_dir = transforms.unit(np.asarray(cam.eye, dtype=np.float64)
+                               - np.asarray(cam.target, dtype=np.float64))
     ortho = cam.projection == "orthographic"
     ambient, dirlights, ptlights = shading.light_tables(scene.lights)
     materials = _material_table(scene)
 
     pos, nrm, uvs, tans, vert_mat, faces, face_mat = _gather(scene, variant.need_tangent)
+    # Object-space positions, where procedural textures are evaluated.
+    opos = (np.concatenate([obj.mesh.positions for obj in scene.objects]).astype(np.float64)
+            if variant.procedural else np.zeros((pos.shape[0], 3)))
     view_rot = np.ascontiguousarray(view[:3, :3])
-    pack = _texture_pack(scene, materials, view_rot, ambient, dirlights)
+    pack, proc = _texture_pack(scene, materials, view_rot, ambient, dirlights)
     clip = transform_points(pos, proj @ view, 4)
     lay = variant.layout()
-    attrs = geometry.vertex_attributes(pos, nrm, uvs, tans, vert_mat, materials, eye,
+    attrs = geometry.vertex_attributes(pos, nrm, uvs, tans, opos, vert_mat, materials, eye,
                                        view_dir, ortho, ambient, dirlights, ptlights,
-                                       lay.col_d, lay.col_s, lay.uv, lay.normal, lay.pos,
-                                       lay.tangent, lay.size)
+                                       lay.col_d, lay.col_s, lay.uv, lay.obj, lay.normal,
+                                       lay.pos, lay.tangent, lay.size)
     if variant.zbuffer:
         order = np.arange(faces.shape[0], dtype=np.int64)
     else:
@@ -231,7 +243,7 @@ def render(scene, threads=None, stats=None):
         scanline.clear_bands(own, colour, depth, background, variant.zbuffer)
         kernel(own, band_start, band_tris, screen, sattrs, tris, tri_colour, tri_mat,
                materials, colour, depth, eye, view_dir, ortho, view_rot, ambient, dirlights,
-               ptlights, *pack.arrays, counts[k])
+               ptlights, *pack.arrays, proc, counts[k])
 
     def output(k):
         rows = np.linspace(0, height, threads + 1).astype(np.int64)

@@ -11,8 +11,8 @@ does not define are errors with a suggestion, never silently ignored; so is a ke
 twice in one mapping.
 
 Each YAML node has one validating function below (``_image``, ``_camera``, ``_light``,
-``_material``, ``_texture``, ``_normal_map``, ``_bump_map``, ``_object``, ``_primitive``,
-``_transform``, ``_render``): it
+``_material``, ``_texture``, ``_procedural``, ``_normal_map``, ``_bump_map``, ``_object``,
+``_primitive``, ``_transform``, ``_render``): it
 takes the raw value and its key path and returns a dataclass, or raises ``_Invalid``, which
 ``scene_from_dict`` turns into a ``SceneError`` naming the source. Most nodes are a table
 ``{key: checker(value, where)}`` read by ``_fields``; the defaults live in the dataclasses.
@@ -109,6 +109,24 @@ class TextureSpec:
     filter: str = DEFAULT_FILTER
     wrap: str = "repeat"
     scale: np.ndarray = _vec(1.0, 1.0)
+
+
+@dataclass
+class ProceduralSpec:
+    """A procedural texture (an extension): ``{procedural: NAME, ...}``, a pattern of
+    ``renderer.procedural.PATTERNS`` computed from the object-space position, so it needs
+    no texture coordinates. It stands wherever a TextureSpec may, but for ``matcap`` and
+    ``normal_map`` (a texture, specular map, bump map, or a texture given as diffuse or
+    specular).
+
+    ``params`` holds every parameter of the pattern, the defaults filled in: floats,
+    ints, float64 (3,) arrays for vec3 and colour parameters, and an (n, 4) float64 array
+    of [t, r, g, b] rows for a colour map; ``renderer.procedural.pack(name, params)``
+    makes the kernels' row.
+    """
+
+    name: str
+    params: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -300,6 +318,8 @@ def _describe_maps(material, base_dir):
     """``texture t.png (trilinear, repeat, scale 4x4)``, ... for each map a material uses."""
 
     def image(texture, *details):
+        if isinstance(texture, ProceduralSpec):
+            return _describe_procedural(texture, details)
         sampling = [*details, texture.filter, texture.wrap]
         if np.any(texture.scale != 1):
             sampling.append("scale " + "x".join(_compact(float(x)) for x in texture.scale))
@@ -321,6 +341,19 @@ def _describe_maps(material, base_dir):
     if material.matcap is not None:
         maps.append("matcap " + image(material.matcap))
     return maps
+
+
+def _describe_procedural(spec, details):
+    """``procedural marble (scale 2, octaves 6)``: ``details`` (a bump map's strength),
+    then the number and vector parameters that differ from their defaults."""
+    shown = list(details)
+    for key, param in _procedural_module().PATTERNS[spec.name].params.items():
+        value = spec.params.get(key, param.default)
+        if param.kind in ("float", "int") and value != param.default:
+            shown.append(f"{key} {_compact(float(value))}")
+        elif param.kind == "vec3" and not np.array_equal(value, param.default):
+            shown.append(f"{key} {_show(value)}")
+    return f"procedural {spec.name}" + (f" ({', '.join(shown)})" if shown else "")
 
 
 # --- YAML ---------------------------------------------------------------------------
@@ -606,11 +639,11 @@ def _material(node, path, base_dir, name=None):
         "normal_map": lambda v, w: _normal_map(v, w, base_dir),
         "bump_map": lambda v, w: _bump_map(v, w, base_dir),
         "phong_map_size": lambda v, w: _integer(v, w, *PHONG_MAP_SIZES),
-        "matcap": lambda v, w: _texture(v, w, base_dir),
+        "matcap": lambda v, w: _texture(v, w, base_dir, procedural=False),
     })
     given_as = {}
     for key, target in _TEXTURE_COLORS.items():
-        if isinstance(fields.get(key), TextureSpec):
+        if isinstance(fields.get(key), (TextureSpec, ProceduralSpec)):
             if fields.get(target) is not None:
                 raise _Invalid(
                     _join(path, key),
@@ -651,11 +684,15 @@ def _ambient(value, where):
     return _color(value, where)
 
 
-def _texture(node, path, base_dir):
+def _texture(node, path, base_dir, procedural=True):
     """``texture: file.png`` or ``texture: {image, filter, wrap, scale}``; null: none.
-    The same for ``specular_map``, ``matcap`` and a texture ``diffuse`` or ``specular``."""
+    The same for ``specular_map``, ``matcap`` and a texture ``diffuse`` or ``specular``.
+    Where ``procedural`` (all but ``matcap``), ``{procedural: NAME, ...}`` gives a
+    ProceduralSpec (see ``_procedural``)."""
     if node is None:
         return None
+    if procedural and _is_procedural(node):
+        return _procedural(node, path, {}, "texture")[0]
     return TextureSpec(**_texture_fields(node, path, base_dir, "a texture", {}, DEFAULT_FILTER))
 
 
@@ -672,13 +709,16 @@ def _normal_map(node, path, base_dir):
 
 
 def _bump_map(node, path, base_dir):
-    """``bump_map: file.png`` or ``{image, strength, filter, wrap, scale}``; null: none."""
+    """``bump_map: file.png`` or ``{image, strength, filter, wrap, scale}``, or
+    ``{procedural: NAME, strength, ...}`` (a ProceduralSpec whose value is the height);
+    null: none."""
     if node is None:
         return None
-    fields = _texture_fields(
-        node, path, base_dir, "a bump map",
-        {"strength": lambda v, w: _number(v, w, low=0)}, DEFAULT_DETAIL_FILTER,
-    )
+    strength = {"strength": lambda v, w: _number(v, w, low=0)}
+    if _is_procedural(node):
+        spec, fields = _procedural(node, path, strength, "bump map")
+        return BumpMapSpec(texture=spec, strength=fields.get("strength", 1.0))
+    fields = _texture_fields(node, path, base_dir, "a bump map", strength, DEFAULT_DETAIL_FILTER)
     strength = fields.pop("strength", 1.0)
     return BumpMapSpec(texture=TextureSpec(**fields), strength=strength)
 
@@ -687,6 +727,12 @@ def _texture_fields(node, path, base_dir, noun, extra, default_filter):
     """The fields of an image map: a path (the short form) or a mapping of ``image``,
     ``extra`` ({key: checker}), ``filter``, ``wrap`` and ``scale``; ``noun`` names the
     map in messages."""
+    if _is_procedural(node):
+        raise _Invalid(
+            _join(path, "procedural"),
+            "not supported here: this map is an image; procedural textures stand in "
+            "texture, specular_map, bump_map, diffuse and specular",
+        )
     if isinstance(node, (str, pathlib.PurePath)):
         return {"image": _existing_file(node, path, base_dir), "filter": default_filter}
     if not isinstance(node, dict):
@@ -704,6 +750,101 @@ def _texture_fields(node, path, base_dir, noun, extra, default_filter):
     return fields
 
 
+def _is_procedural(node):
+    """Whether a map's value is the procedural form ``{procedural: NAME, ...}``."""
+    return isinstance(node, dict) and "procedural" in node
+
+
+def _procedural_module():
+    """``renderer.procedural``, imported on first use (it imports Numba)."""
+    from . import procedural
+
+    return procedural
+
+
+def _procedural(node, path, extra, noun):
+    """``{procedural: NAME, parameter: value...}`` checked against
+    ``renderer.procedural.PATTERNS``; returns (ProceduralSpec with every parameter, the
+    defaults filled in, {key: value} of the ``extra`` keys given). ``extra`` is {key:
+    checker} for the map's own keys (a bump map's strength); ``noun`` names the map in
+    messages (``a marble texture takes ...``)."""
+    registry = _procedural_module().PATTERNS
+    name = node["procedural"]
+    if not isinstance(name, str) or name not in registry:
+        close = difflib.get_close_matches(name, list(registry), n=1) if isinstance(name, str) else []
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        known = ", ".join(sorted(registry))
+        raise _Invalid(
+            _join(path, "procedural"),
+            f"unknown procedural texture {_show(name)}; {hint}known patterns: {known}",
+        )
+    spec = registry[name]
+    checkers = {"procedural": _as_is, **extra}
+    for key, param in spec.params.items():
+        checkers[key] = lambda v, w, param=param: _pattern_parameter(v, w, param)
+    fields = _fields(node, path, checkers, takes=f"{_article(name)} {name} {noun}")
+    params = {key: _pattern_default(param) for key, param in spec.params.items()}
+    params.update((key, value) for key, value in fields.items() if key in spec.params)
+    given = {key: value for key, value in fields.items() if key in extra}
+    return ProceduralSpec(name=name, params=params), given
+
+
+def _pattern_parameter(value, where, param):
+    """A pattern parameter of ``param.kind`` (``renderer.procedural.Param``)."""
+    if param.kind == "float":
+        return _number(value, where, param.min, param.max, exclusive=param.exclusive)
+    if param.kind == "int":
+        return _integer(value, where, param.min, param.max)
+    if param.kind == "vec3":
+        vector = _direction(value, where) if param.unit else _vector(value, where)
+        if (param.min is not None and np.any(vector < param.min)) or (
+            param.max is not None and np.any(vector > param.max)
+        ):
+            bounds = _range_text(param.min, param.max, param.exclusive)
+            raise _Invalid(where, f"components {bounds}, got {_show(value)}")
+        return vector
+    if param.kind == "colour":
+        return _color(value, where)
+    if param.kind == "colourmap":
+        return _colour_map(value, where)
+    raise ValueError(f"pattern parameter kind {param.kind!r} is not one of float, int, "
+                     "vec3, colour, colourmap")
+
+
+def _pattern_default(param):
+    """A pattern parameter's default as a given value of its kind would be."""
+    if param.kind in ("vec3", "colour"):
+        return np.array(param.default, dtype=np.float64)
+    if param.kind == "colourmap":
+        return np.array([[t, *colour] for t, colour in param.default], dtype=np.float64)
+    return param.default
+
+
+def _colour_map(value, where):
+    """``[[t, [r, g, b]], ...]``: 2 to 8 stops, t ascending in [0, 1] (equal t allowed),
+    colours >= 0; as an (n, 4) float64 array of [t, r, g, b] rows."""
+    low, high = _procedural_module().MIN_STOPS, _procedural_module().MAX_STOPS
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)):
+        raise _Invalid(where, f"expected a list of [t, [r, g, b]] stops, got {_show(value)}")
+    if not low <= len(value) <= high:
+        raise _Invalid(where, f"expected {low} to {high} [t, [r, g, b]] stops, got {len(value)}")
+    rows = []
+    for i, stop in enumerate(value):
+        here = _item(where, i)
+        if not isinstance(stop, (list, tuple)) or len(stop) != 2:
+            raise _Invalid(here, f"expected a stop [t, [r, g, b]], got {_show(stop)}")
+        t = _number(stop[0], _item(here, 0), 0, 1)
+        if rows and t < rows[-1][0]:
+            raise _Invalid(
+                _item(here, 0),
+                f"stops must ascend in t, got {_show(stop[0])} after {_compact(rows[-1][0])}",
+            )
+        rows.append([t, *_color(stop[1], _item(here, 1))])
+    return np.array(rows, dtype=np.float64)
+
+
 def _objects(node, path, base_dir, materials):
     if not isinstance(node, list):
         raise _Invalid(path, f"expected a list of objects, got {_show(node)}")
@@ -718,12 +859,14 @@ def _objects(node, path, base_dir, materials):
 
 
 def _check_uvs(obj):
-    """A material's image maps other than ``matcap`` are sampled at the mesh's UVs."""
+    """A material's image maps other than ``matcap`` are sampled at the mesh's UVs
+    (procedural maps, computed from the position, need none)."""
     if obj.mesh.uvs is not None:
         return
     material = obj.material
     for key in _UV_MAPS:
-        if getattr(material, key) is not None:
+        spec = getattr(material, key)
+        if spec is not None and not isinstance(getattr(spec, "texture", spec), ProceduralSpec):
             break
     else:
         return

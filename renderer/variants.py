@@ -21,13 +21,14 @@ class Layout(NamedTuple):
     """Where each per-vertex attribute sits in a vertex's attribute row (-1: absent).
 
     Slots are ordered so that each triangle kind interpolates one contiguous range:
-    constant-colour triangles [uv], gouraud [colour D, colour S, uv], per-pixel
-    [uv, normal, position, tangent].
+    constant-colour triangles [uv, object position], gouraud [colour D, colour S, uv,
+    object position], per-pixel [uv, object position, normal, position, tangent].
     """
 
     col_d: int      # 3: gouraud's diffuse-plus-ambient light (with no texture: D + S)
     col_s: int      # 3: gouraud's specular light, apart when a texture multiplies D only
     uv: int         # 2: texture coordinates
+    obj: int        # 3: object-space position, where procedural textures are evaluated
     normal: int     # 3: world normal
     pos: int        # 3: world position
     tangent: int    # 4: world tangent and handedness
@@ -53,10 +54,12 @@ class Variant(NamedTuple):
     need_tangent: bool = False  # tangent-space normal maps or bump maps
     has_light_map: bool = False  # phong_map or matcap: lighting by one lookup
     need_lod: bool = False     # some texture is filtered trilinearly
+    procedural: bool = False   # some map is a procedural texture (object-space position)
+    image_maps: bool = False   # some map is an image (texture coordinates)
 
     @property
     def need_uv(self):
-        return self.textured or self.has_specular_map or self.has_normal_map or self.has_bump_map
+        return self.image_maps
 
     def layout(self):
         """The attribute Layout of this variant."""
@@ -66,15 +69,17 @@ class Variant(NamedTuple):
                 ("col_d", 3, self.has_vcolor),
                 ("col_s", 3, self.has_vcolor and (self.textured or self.has_specular_map)),
                 ("uv", 2, self.need_uv),
+                ("obj", 3, self.procedural),
                 ("normal", 3, self.has_pixel),
                 ("pos", 3, self.need_pos),
                 ("tangent", 4, self.need_tangent)):
             slots[name] = at if present else -1
             at += width if present else 0
-        uv_lo = slots["uv"] if slots["uv"] >= 0 else (slots["normal"] if self.has_pixel else at)
-        uv_hi = slots["uv"] + 2 if slots["uv"] >= 0 else uv_lo
-        return Layout(size=at, const_range=(uv_lo, uv_hi), vcolor_range=(0, uv_hi),
-                      pixel_range=(uv_lo, at), **slots)
+        # The texture slots (uv, obj) sit between the colour slots and the normal.
+        tex_lo = 3 * (self.has_vcolor + (slots["col_s"] >= 0))
+        tex_hi = tex_lo + (2 if slots["uv"] >= 0 else 0) + (3 if slots["obj"] >= 0 else 0)
+        return Layout(size=at, const_range=(tex_lo, tex_hi), vcolor_range=(0, tex_hi),
+                      pixel_range=(tex_lo, at), **slots)
 
     @property
     def n_attr(self):
@@ -92,13 +97,17 @@ class Variant(NamedTuple):
                          + (" with world positions" if self.need_pos else ""))
         if self.has_light_map:
             lines.append("lighting by normal lookup (phong map or matcap)")
+        kinds = [name for name, on in (("colour", self.textured),
+                                       ("specular map", self.has_specular_map),
+                                       ("normal map", self.has_normal_map),
+                                       ("bump map", self.has_bump_map)) if on]
         if self.need_uv:
-            kinds = [name for name, on in (("colour", self.textured),
-                                           ("specular map", self.has_specular_map),
-                                           ("normal map", self.has_normal_map),
-                                           ("bump map", self.has_bump_map)) if on]
-            lines.append("texture coordinates and texel fetch: " + ", ".join(kinds)
-                         + (", with mip level of detail" if self.need_lod else ""))
+            lines.append("texture coordinates and texel fetch"
+                         + (" with mip level of detail" if self.need_lod else ""))
+        if self.procedural:
+            lines.append("object-space positions and procedural textures")
+        if kinds:
+            lines.append("maps: " + ", ".join(kinds))
         if self.need_tangent:
             lines.append("tangent frames")
         lines.append("perspective-correct interpolation" if self.perspective_correct
@@ -136,6 +145,11 @@ def _maps(material):
             getattr(material, "normal_map", None), getattr(material, "bump_map", None))
 
 
+def is_procedural(spec):
+    """A map given as a procedural texture (a ProceduralSpec) rather than an image."""
+    return spec is not None and hasattr(spec, "params")
+
+
 def variant_for(scene):
     """The Variant a scene gets (after its overrides)."""
     modes = [SHADING_MODES[mode] for mode, _ in effective_modes(scene)]
@@ -145,21 +159,25 @@ def variant_for(scene):
     specular = any(obj.material.specular.max() > 0
                    for obj, mode in zip(scene.objects, modes) if mode == PHONG)
     textured = specmap = normal = bump = tangent = lod = False
+    images = procedural = False
     for obj, mode, pixel in zip(scene.objects, modes, per_pixel):
         texture, spec_map, normal_map, bump_map = _maps(obj.material)
         used = [texture, spec_map]
         textured |= texture is not None
         specmap |= spec_map is not None
         if pixel:  # normal and bump maps act on per-pixel normals only
+            bump_spec = bump_map.texture if bump_map else None
             normal |= normal_map is not None
             bump |= bump_map is not None
-            tangent |= (bump_map is not None
+            tangent |= ((bump_map is not None and not is_procedural(bump_spec))
                         or (normal_map is not None and normal_map.space == "tangent"))
-            used += [normal_map.texture if normal_map else None,
-                     bump_map.texture if bump_map else None]
+            used += [normal_map.texture if normal_map else None, bump_spec]
         if mode == MATCAP:
             used.append(obj.material.matcap)
-        lod |= any(t is not None and t.filter == "trilinear" for t in used)
+        used = [t for t in used if t is not None]
+        lod |= any(not is_procedural(t) and t.filter == "trilinear" for t in used)
+        procedural |= any(is_procedural(t) for t in used)
+        images |= any(not is_procedural(t) for t in used if t is not obj.material.matcap)
     return Variant(
         has_flat=FLAT in modes,
         has_vcolor=GOURAUD in modes,
@@ -174,4 +192,6 @@ def variant_for(scene):
         need_tangent=tangent,
         has_light_map=PHONG_MAP in modes or MATCAP in modes,
         need_lod=lod,
+        procedural=procedural,
+        image_maps=images,
     )

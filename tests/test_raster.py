@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from renderer import pipeline, shading, textures, transforms, variants
+from renderer import pipeline, procedural, shading, textures, transforms, variants
 from renderer.scene import scene_from_dict
 from renderer.raster import bands, resolve, scanline
 from renderer.tolerances import BAND_ROWS
@@ -67,7 +67,7 @@ def draw(xy, tris, width, height, *, z=None, colours=None, zbuf=False, persp=Tru
     kernel(order, start, lists, screen, sattrs, tris, tri_colour, np.zeros(nt, np.int32),
            material_rows(mode), buffer, depth, np.zeros(3), np.array([0.0, 0.0, 1.0]), False,
            np.identity(3), np.zeros(3), np.zeros((0, 6)), np.zeros((0, 9)), *no_textures,
-           counts)
+           np.zeros((0, procedural.PARAMS_SIZE)), counts)
     return buffer, depth, counts
 
 

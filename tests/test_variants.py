@@ -112,10 +112,10 @@ def test_nearest_only_builds_no_mip_pyramid(tmp_path):
     v = variants.variant_for(s)
     assert v.textured and not v.need_lod
     table = pipeline._material_table(s)
-    pack = pipeline._texture_pack(s, table, np.identity(3), np.zeros(3), np.zeros((0, 6)))
+    pack, _ = pipeline._texture_pack(s, table, np.identity(3), np.zeros(3), np.zeros((0, 6)))
     assert pack.textures[:, 1].tolist() == [1]  # one level
     trilinear = _textured(tmp_path, "trilinear")
     assert variants.variant_for(trilinear).need_lod
-    pack = pipeline._texture_pack(trilinear, pipeline._material_table(trilinear),
+    pack, _ = pipeline._texture_pack(trilinear, pipeline._material_table(trilinear),
                                   np.identity(3), np.zeros(3), np.zeros((0, 6)))
     assert pack.textures[:, 1].tolist() == [4]  # 8x8, 4x4, 2x2, 1x1

@@ -33,17 +33,18 @@ import math
 import numpy as np
 from numba import njit
 
-from .. import shading, textures
+from .. import procedural, shading, textures
 from ..shading import (GOURAUD, MAT_BUMP_MAP, MAT_BUMP_STRENGTH, MAT_LIGHT_MAP,
                        MAT_LIGHT_MAP_S, MAT_MODE, MAT_NORMAL_MAP, MAT_NORMAL_MATRIX,
                        MAT_NORMAL_SPACE, MAT_SPECULAR_MAP, MAT_TEXTURE, MATCAP, NORMAL_TANGENT,
                        PHONG, PHONG_MAP)
 from ..tolerances import BAND_ROWS, MIN_SCREEN_AREA
+from .predicates import edge_sign
 
 # Per-thread counters, by index.
 COUNT_FRAGMENTS, COUNT_SHADED = 0, 1
 
-_MAX_INTERP = 16
+_MAX_INTERP = 32
 
 
 @njit(cache=True)
@@ -70,13 +71,6 @@ def first_centre_at_or_after(v):
     return n
 
 
-@njit(cache=True)
-def edge_value(px, py, qx, qy, x, y):
-    """The edge function of the edge from P (top) to Q (below it) at (x, y): positive to
-    its right on screen (y down), zero on it. The exact arbiter of a span's ends."""
-    return (x - px) * (qy - py) - (y - py) * (qx - px)
-
-
 @njit(cache=True, nogil=True)
 def clear_bands(bands, colour, depth, background, zbuffer):
     """Clear the rows of each band in ``bands``: colour to ``background`` (3,) float64,
@@ -94,20 +88,33 @@ def clear_bands(bands, colour, depth, background, zbuffer):
 
 
 @njit(cache=True)
-def _mapped_normal(nx, ny, nz, cur, w, mat, u, v, dudx, dvdx, dudy, dvdy, texels, levels,
-                   tex_table, tex_scales, normal_map, bump_map, tangent, it):
+def _mapped_normal(nx, ny, nz, cur, w, mat, u, v, dudx, dvdx, dudy, dvdy, ox, oy, oz,
+                   texels, levels, tex_table, tex_scales, proc, normal_map, bump_map, tangent,
+                   it):
     """The shading normal after a material's normal map or bump map (if it has one).
 
     n : unit interpolated normal;  cur[it:it + 4] : the tangent and handedness times q
     (w = 1/q). Tangent space: n' = T m_x + B m_y + N m_z with m = 2 texel - 1 and
     B = handedness * N x T, T made orthogonal to N (Gram-Schmidt). Object space:
     n' = (normal matrix) m. Bump map: n' = N - strength (dh/du T + dh/dv B), h the map's
-    luminance (Blinn, "Simulation of wrinkled surfaces", 1978).
+    luminance (Blinn, "Simulation of wrinkled surfaces", 1978). A procedural bump map
+    (index -2 - row) is a height field over object space: its gradient g goes to world
+    space by the normal matrix and n' = N - strength (g - (g.N) N), its surface part.
     """
     nm = int(mat[MAT_NORMAL_MAP]) if normal_map else -1
     bm = int(mat[MAT_BUMP_MAP]) if bump_map else -1
-    if nm < 0 and bm < 0:
+    if nm == -1 and bm == -1:
         return nx, ny, nz
+    if nm == -1 and bm <= -2:
+        gx, gy, gz = procedural.height_gradient_at(proc, -2 - bm, ox, oy, oz)
+        o = MAT_NORMAL_MATRIX
+        wx = mat[o] * gx + mat[o + 1] * gy + mat[o + 2] * gz
+        wy = mat[o + 3] * gx + mat[o + 4] * gy + mat[o + 5] * gz
+        wz = mat[o + 6] * gx + mat[o + 7] * gy + mat[o + 8] * gz
+        d = wx * nx + wy * ny + wz * nz
+        k = mat[MAT_BUMP_STRENGTH]
+        return shading.normalize3(nx - k * (wx - d * nx), ny - k * (wy - d * ny),
+                                  nz - k * (wz - d * nz))
     tx = ty = tz = bx = by = bz = 0.0
     if tangent:
         tx, ty, tz = cur[it] * w, cur[it + 1] * w, cur[it + 2] * w
@@ -207,7 +214,9 @@ def raster_kernel(variant):
     LIGHT_MAP = variant.has_light_map
     NEED_UV = variant.need_uv
     NEED_LOD = variant.need_lod
+    PROCEDURAL = variant.procedural
     O_D, O_S, O_UV, O_N, O_P, O_T = lay.col_d, lay.col_s, lay.uv, lay.normal, lay.pos, lay.tangent
+    O_OBJ = lay.obj
     HAS_S = lay.col_s >= 0
     R0_LO, R0_HI = lay.const_range
     R1_LO, R1_HI = lay.vcolor_range
@@ -216,7 +225,7 @@ def raster_kernel(variant):
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
                      tri_mat, materials, colour, depth, eye, view_dir, ortho, view_rot,
                      ambient, dirlights, ptlights, texels, levels, tex_table, tex_scales,
-                     counts):
+                     proc, counts):
         """Draw the triangles of each band in ``bands``, in their listed (drawing) order.
 
         bands      : (B,) int64 band indices (band b = rows [b * BAND_ROWS, (b+1) * BAND_ROWS))
@@ -228,6 +237,9 @@ def raster_kernel(variant):
         colour     : (H, W, 3) float32, written;  depth : (H, W) float64 (unused without ZBUF)
         view_rot   : (3, 3) float64 world to view rotation (for phong maps and matcaps)
         texels, levels, tex_table, tex_scales : the scene's TexturePack arrays
+        proc       : (P, procedural.PARAMS_SIZE) float64 procedural texture rows; a map
+                     column of a material holds an image index >= 0, or -2 - row for a
+                     procedural texture, or -1 for none
         counts     : (2,) int64 COUNT_* totals, added to
         """
         height = colour.shape[0]
@@ -273,6 +285,7 @@ def raster_kernel(variant):
                 else:
                     lo, hi = R2_LO, R2_HI
                 has_uv = NEED_UV and lo <= O_UV < hi
+                has_obj = PROCEDURAL and lo <= O_OBJ < hi
                 tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
                 spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
                 # Triangle setup: the plane gradients of every interpolant it uses.
@@ -331,25 +344,29 @@ def raster_kernel(variant):
                         lpx, lpy, lqx, lqy = spx, spy, sqx, sqy
                         rpx, rpy, rqx, rqy = ax, ay, cx, cy
                     x_ac += s_ac
-                    # The walked x is within rounding of the edge; the edge functions
-                    # settle the end pixels exactly: a centre on a left edge is in
-                    # (value >= 0), one on a right edge is out (value < 0 is in).
+                    # The walked x is within rounding of the edge; the exact signs of
+                    # the edge functions settle the end pixels: a centre on a left edge
+                    # is in (sign >= 0), one on a right edge is out (sign < 0 is in).
                     # Both are monotonic in x along the row, so the steps end; the
                     # estimates are clamped to the image first (the scissor).
                     yc = j + 0.5
+                    if xl != xl:  # NaN from a slope of a near-horizontal needle: the
+                        xl = ax   # edge functions below find the true end either way
+                    if xr != xr:
+                        xr = ax
                     i_first = min(max(first_centre_at_or_after(max(xl, -1.0)), 0), width)
-                    while i_first > 0 and edge_value(lpx, lpy, lqx, lqy, i_first - 0.5,
-                                                     yc) >= 0.0:
+                    while i_first > 0 and edge_sign(lpx, lpy, lqx, lqy, i_first - 0.5,
+                                                    yc) >= 0:
                         i_first -= 1
-                    while i_first < width and edge_value(lpx, lpy, lqx, lqy, i_first + 0.5,
-                                                         yc) < 0.0:
+                    while i_first < width and edge_sign(lpx, lpy, lqx, lqy, i_first + 0.5,
+                                                        yc) < 0:
                         i_first += 1
                     i_end = min(max(first_centre_at_or_after(min(xr, width + 1.0)), 0), width)
-                    while i_end > i_first and edge_value(rpx, rpy, rqx, rqy, i_end - 0.5,
-                                                         yc) >= 0.0:
+                    while i_end > i_first and edge_sign(rpx, rpy, rqx, rqy, i_end - 0.5,
+                                                        yc) >= 0:
                         i_end -= 1
-                    while i_end < width and edge_value(rpx, rpy, rqx, rqy, i_end + 0.5,
-                                                       yc) < 0.0:
+                    while i_end < width and edge_sign(rpx, rpy, rqx, rqy, i_end + 0.5,
+                                                      yc) < 0:
                         i_end += 1
                     if i_first >= i_end:
                         continue
@@ -368,7 +385,13 @@ def raster_kernel(variant):
                                 depth[j, i] = cur[0]
                         if visible:
                             shaded += 1
-                            w = 1.0 / cur[1] if PERSP and (kind != 0 or has_uv) else 1.0
+                            w = 1.0 / cur[1] if PERSP and (kind != 0 or has_uv or has_obj) \
+                                else 1.0
+                            ox = oy = oz = 0.0
+                            if has_obj:
+                                ox = cur[2 + O_OBJ] * w
+                                oy = cur[3 + O_OBJ] * w
+                                oz = cur[4 + O_OBJ] * w
                             # Texture coordinates and, for mipmaps, their derivatives:
                             # u = U / q with U = u q and q screen-linear, so by the
                             # quotient rule du/dx = (dU/dx - u dq/dx) / q, exactly.
@@ -405,11 +428,12 @@ def raster_kernel(variant):
                                 if HAS_PIXEL:
                                     nx, ny, nz = shading.normalize3(
                                         cur[2 + O_N] * w, cur[3 + O_N] * w, cur[4 + O_N] * w)
-                                    if BUMPY and has_uv:
+                                    if BUMPY:
                                         nx, ny, nz = _mapped_normal(
                                             nx, ny, nz, cur, w, mat, u, v, dudx, dvdx, dudy,
-                                            dvdy, texels, levels, tex_table, tex_scales,
-                                            NORMAL_MAP, BUMP_MAP, TANGENT, 2 + O_T)
+                                            dvdy, ox, oy, oz, texels, levels, tex_table,
+                                            tex_scales, proc, NORMAL_MAP, BUMP_MAP, TANGENT,
+                                            2 + O_T)
                                     if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
                                         dr, dg, db, sr, sg, sb = _light_map(
                                             nx, ny, nz, mat, view_rot, texels, levels,
@@ -425,17 +449,29 @@ def raster_kernel(variant):
                                         dr, dg, db, sr, sg, sb = shading.light_terms(
                                             px, py, pz, nx, ny, nz, vx, vy, vz, mat,
                                             ambient, dirlights, ptlights)
-                            if TEXTURED and has_uv and tex_id >= 0:
-                                tr, tg, tb = textures.sample(texels, levels, tex_table,
-                                                             tex_scales, tex_id, u, v, dudx,
-                                                             dvdx, dudy, dvdy)
+                            if TEXTURED and tex_id != -1:
+                                if tex_id >= 0:
+                                    tr, tg, tb = textures.sample(texels, levels, tex_table,
+                                                                 tex_scales, tex_id, u, v,
+                                                                 dudx, dvdx, dudy, dvdy)
+                                elif PROCEDURAL:
+                                    tr, tg, tb = procedural.evaluate_at(proc, -2 - tex_id, ox,
+                                                                     oy, oz)
+                                else:
+                                    tr = tg = tb = 1.0
                                 dr *= tr
                                 dg *= tg
                                 db *= tb
-                            if SPEC_MAP and has_uv and spec_id >= 0:
-                                kr, kg, kb = textures.sample(texels, levels, tex_table,
-                                                             tex_scales, spec_id, u, v, dudx,
-                                                             dvdx, dudy, dvdy)
+                            if SPEC_MAP and spec_id != -1:
+                                if spec_id >= 0:
+                                    kr, kg, kb = textures.sample(texels, levels, tex_table,
+                                                                 tex_scales, spec_id, u, v,
+                                                                 dudx, dvdx, dudy, dvdy)
+                                elif PROCEDURAL:
+                                    kr, kg, kb = procedural.evaluate_at(proc, -2 - spec_id, ox,
+                                                                     oy, oz)
+                                else:
+                                    kr = kg = kb = 1.0
                                 sr *= kr
                                 sg *= kg
                                 sb *= kb
@@ -447,4 +483,5 @@ def raster_kernel(variant):
         counts[COUNT_FRAGMENTS] += fragments
         counts[COUNT_SHADED] += shaded
 
-    return njit(cache=True, nogil=True)(raster_bands)
+    # error_model numpy: a division by zero gives inf, as IEEE does, never an exception.
+    return njit(cache=True, nogil=True, error_model="numpy")(raster_bands)
