@@ -132,5 +132,9 @@ def diff(a, b, tolerance, max_fraction, output):
     sys.exit(0 if result.agree else 1)
 
 
+from cli.stability import stability  # noqa: E402 (a command in its own module)
+main.add_command(stability)
+
+
 if __name__ == "__main__":
     main()

@@ -11,6 +11,10 @@ choices become the compile-time flags of the kernels it gets.
 """
 __version__ = "0.1.0"
 
+from . import kernel_cache as _kernel_cache
+
+_kernel_cache.check()
+
 
 def load_scene(path, overrides=()):
     """Read and validate a scene file; ``overrides`` are "key.path=value" strings."""

@@ -20,7 +20,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .tolerances import MIN_NORMAL_LENGTH
+from .tolerances import LIGHT_AT_SURFACE, MIN_NORMAL_LENGTH
+from .transforms import unit
 
 # Shading modes, as stored in a material row (the registry of modes: one place).
 # PHONG_MAP and MATCAP light per pixel by one lookup of the normal in a 2D map.
@@ -75,8 +76,8 @@ def light_tables(lights):
         if light.type == "ambient":
             ambient += light.color
         elif light.type == "directional":
-            d = -np.asarray(light.direction, dtype=np.float64)
-            dirs.append(np.concatenate([d / np.linalg.norm(d), light.color]))
+            dirs.append(np.concatenate([unit(-np.asarray(light.direction, dtype=np.float64)),
+                                        light.color]))
         else:
             points.append(np.concatenate([light.position, light.color, light.attenuation]))
     return (ambient,
@@ -142,10 +143,11 @@ def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptl
         ey = ptlights[k, 1] - py
         ez = ptlights[k, 2] - pz
         dist = math.sqrt(ex * ex + ey * ey + ez * ez)
-        if dist < MIN_NORMAL_LENGTH:
-            lx = ly = lz = 0.0  # the light at the surface point: no direction, no light
-        else:
-            lx, ly, lz = ex / dist, ey / dist, ez / dist
+        size = max(abs(px), abs(py), abs(pz), abs(ptlights[k, 0]), abs(ptlights[k, 1]),
+                   abs(ptlights[k, 2]), 1.0)
+        if not dist > LIGHT_AT_SURFACE * size:
+            continue  # the light at the surface point: no direction, no light
+        lx, ly, lz = ex / dist, ey / dist, ez / dist
         d, s = _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular)
         att = 1.0 / (ptlights[k, 6] + ptlights[k, 7] * dist + ptlights[k, 8] * dist * dist)
         cr, cg, cb = ptlights[k, 3] * att, ptlights[k, 4] * att, ptlights[k, 5] * att

@@ -566,14 +566,18 @@ def sample_bilinear(texels, levels, textures, scales, t, level, u, v):
 @njit(cache=True, forceinline=True)
 def _lambda(w, h, dudx, dvdx, dudy, dvdy):
     """lambda = log2(rho) for a w x h level 0 and derivatives of scaled coordinates;
-    LOD_MIN where rho is 0 (or below 1e-154, where rho^2 underflows) or NaN."""
+    LOD_MIN where rho is 0 or NaN. rho^2 is used where it neither overflows nor
+    underflows (log2(rho) = log2(rho^2) / 2); beyond that, hypot, which does neither."""
     ax = w * dudx
     ay = h * dvdx
     bx = w * dudy
     by = h * dvdy
-    rho2 = max(ax * ax + ay * ay, bx * bx + by * by)  # rho^2: log2(rho) = log2(rho^2) / 2
-    if rho2 > 0.0:
+    rho2 = max(ax * ax + ay * ay, bx * bx + by * by)
+    if 1e-300 < rho2 < 1e300:
         return 0.5 * math.log2(rho2)
+    rho = max(math.hypot(ax, ay), math.hypot(bx, by))
+    if rho > 0.0:
+        return math.log2(rho)
     return LOD_MIN
 
 

@@ -1,7 +1,13 @@
 """Every epsilon and numerical limit of the renderer, named once (after trimesh's ``tol``)."""
 
-#: Triangles whose screen-space doubled area is below this (pixels^2) are drawn as nothing.
-MIN_SCREEN_AREA = 1e-12
+#: Triangles whose screen-space doubled area is below this (pixels^2) are drawn as nothing:
+#: only where 1 / area would overflow. A tiny triangle (1e-6 px) still owns the centres
+#: inside it, so closed meshes of tiny triangles keep no holes.
+MIN_SCREEN_AREA = 1e-300
+#: A point light closer to the surface point than this, relative to the size of their
+#: coordinates, sits on the surface: it has no direction and lights nothing (rounding of
+#: the interpolated position would otherwise give it an arbitrary one).
+LIGHT_AT_SURFACE = 1e-9
 #: Clip-space guard band: besides near and far, triangles are clipped against
 #: |x| <= GUARD_BAND * w and |y| <= GUARD_BAND * w, not against the viewport's own side
 #: planes. Triangles that overhang the viewport but stay inside the band are rasterised

@@ -10,13 +10,19 @@ import math
 import numpy as np
 
 
+def unit(v):
+    """v / |v| without overflow or underflow: scaled by its largest component first, so
+    1e-200 * (1, -2, -1) and 1e200 * (1, -2, -1) give the unit vector of (1, -2, -1)."""
+    v = np.asarray(v, dtype=np.float64)
+    v = v / np.max(np.abs(v))
+    return v / np.linalg.norm(v)
+
+
 def look_at(eye, target, up):
     """The view matrix of a camera at ``eye`` looking toward ``target`` (gluLookAt)."""
     eye = np.asarray(eye, dtype=np.float64)
-    f = np.asarray(target, dtype=np.float64) - eye
-    f /= np.linalg.norm(f)
-    s = np.cross(f, np.asarray(up, dtype=np.float64))
-    s /= np.linalg.norm(s)
+    f = unit(np.asarray(target, dtype=np.float64) - eye)
+    s = unit(np.cross(f, unit(up)))
     u = np.cross(s, f)
     m = np.identity(4)
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
