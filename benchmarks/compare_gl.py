@@ -37,11 +37,24 @@ EDGE_TOLERANCE = 8
 MAX_EDGE_FRACTION = 0.005
 
 
+def _maps(material):
+    """The TextureSpecs a material samples at its UVs (not a matcap: that is looked up
+    bilinear whatever its filter, in both renderers)."""
+    maps = [material.texture, material.specular_map,
+            material.normal_map.texture if material.normal_map else None]
+    return [m for m in maps if m is not None]
+
+
 def notes(scene):
-    """Where OpenGL is known not to be a reference for this scene."""
+    """Where OpenGL is known to differ from ours for this scene (benchmarks/opengl.py,
+    "Known differences")."""
     out = []
-    if any(obj.material.texture is not None for obj in scene.objects):
-        out.append("textures not drawn")
+    materials = [obj.material for obj in scene.objects]
+    if any(m.filter == "trilinear" for mat in materials for m in _maps(mat)):
+        out.append("trilinear: GL's lambda per 2x2 quad, approximate log2")
+    if any(mat.bump_map is not None and mat.bump_map.texture.filter == "nearest"
+           for mat in materials):
+        out.append("nearest bump map: ours samples heights bilinear")
     if not scene.render.perspective_correct:
         out.append("affine: llvmpipe differs on clipped triangles")
     return out
