@@ -299,6 +299,9 @@ def clip_kernel(HAS_FLAT):
         stats[STAT_DRAWN] = nt
         return tris[:nt], tri_colour[:nt], tri_mat[:nt], new_clip[:nk], new_attrs[:nk], stats
 
+    # A name per variant, so cached variants never share a symbol (see raster_kernel).
+    clip_and_cull.__name__ = clip_and_cull.__qualname__ = (
+        "clip_and_cull_flat" if HAS_FLAT else "clip_and_cull")
     return njit(cache=True)(clip_and_cull)
 
 

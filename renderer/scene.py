@@ -23,6 +23,7 @@ file other than OBJ is read).
 """
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import re
@@ -339,7 +340,7 @@ def _describe_maps(material, base_dir):
     if material.shading == "phong_map":
         maps.append(f"phong map {material.phong_map_size}x{material.phong_map_size}")
     if material.matcap is not None:
-        maps.append("matcap " + image(material.matcap))
+        maps.append(f"matcap {_relative(material.matcap.image, base_dir)} (bilinear, clamp)")
     return maps
 
 
@@ -639,7 +640,7 @@ def _material(node, path, base_dir, name=None):
         "normal_map": lambda v, w: _normal_map(v, w, base_dir),
         "bump_map": lambda v, w: _bump_map(v, w, base_dir),
         "phong_map_size": lambda v, w: _integer(v, w, *PHONG_MAP_SIZES),
-        "matcap": lambda v, w: _texture(v, w, base_dir, procedural=False),
+        "matcap": lambda v, w: _matcap(v, w, base_dir),
     })
     given_as = {}
     for key, target in _TEXTURE_COLORS.items():
@@ -708,6 +709,19 @@ def _normal_map(node, path, base_dir):
     return NormalMapSpec(texture=TextureSpec(**fields), space=space)
 
 
+def _matcap(node, path, base_dir):
+    """``matcap: image.png`` or ``{image: ...}``: looked up at the view-space normal,
+    always bilinear from the image itself with clamping, so it takes no filter, wrap or
+    scale (they would be silently ignored)."""
+    if isinstance(node, dict):
+        extra = [key for key in node if key != "image"]
+        if extra:
+            raise _Invalid(_join(path, extra[0]), "a matcap takes only an image: it is "
+                           "sampled bilinear with clamping at the view-space normal")
+    spec = _texture(node, path, base_dir, procedural=False)
+    return None if spec is None else dataclasses.replace(spec, filter="bilinear", wrap="clamp")
+
+
 def _bump_map(node, path, base_dir):
     """``bump_map: file.png`` or ``{image, strength, filter, wrap, scale}``, or
     ``{procedural: NAME, strength, ...}`` (a ProceduralSpec whose value is the height);
@@ -719,6 +733,9 @@ def _bump_map(node, path, base_dir):
         spec, fields = _procedural(node, path, strength, "bump map")
         return BumpMapSpec(texture=spec, strength=fields.get("strength", 1.0))
     fields = _texture_fields(node, path, base_dir, "a bump map", strength, DEFAULT_DETAIL_FILTER)
+    if fields["filter"] != "bilinear":
+        raise _Invalid(_join(path, "filter"), "a bump map is sampled bilinear (its gradient "
+                       f"needs continuous heights), got {_show(fields['filter'])}")
     strength = fields.pop("strength", 1.0)
     return BumpMapSpec(texture=TextureSpec(**fields), strength=strength)
 

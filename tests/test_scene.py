@@ -725,11 +725,25 @@ def test_bump_map_short_and_long_forms(tmp_path):
     m = material_scene(tmp_path, "{bump_map: h.png}")
     assert isinstance(m.bump_map, BumpMapSpec) and m.bump_map.strength == 1.0
     assert_texture(m.bump_map.texture, tmp_path / "h.png", "bilinear", "repeat", 1, 1)
-    m = material_scene(tmp_path, "{bump_map: {image: h.png, strength: 2, filter: nearest, wrap: clamp, scale: 4}}")
+    m = material_scene(tmp_path, "{bump_map: {image: h.png, strength: 2, filter: bilinear, wrap: clamp, scale: 4}}")
     assert m.bump_map.strength == 2.0 and isinstance(m.bump_map.strength, float)
-    assert_texture(m.bump_map.texture, tmp_path / "h.png", "nearest", "clamp", 4, 4)
+    assert_texture(m.bump_map.texture, tmp_path / "h.png", "bilinear", "clamp", 4, 4)
     assert material_scene(tmp_path, "{bump_map: {image: h.png, strength: 0}}").bump_map.strength == 0.0
     assert m.normal_map is None
+
+
+def test_bump_map_filter_other_than_bilinear_is_an_error(tmp_path):
+    with pytest.raises(SceneError) as err:
+        material_scene(tmp_path, "{bump_map: {image: h.png, filter: nearest}}")
+    assert str(err.value).endswith("material.bump_map.filter: a bump map is sampled bilinear "
+                                   "(its gradient needs continuous heights), got 'nearest'")
+
+
+def test_matcap_takes_only_an_image(tmp_path):
+    with pytest.raises(SceneError) as err:
+        material_scene(tmp_path, "{shading: matcap, matcap: {image: m.png, wrap: repeat}}")
+    assert str(err.value).endswith("material.matcap.wrap: a matcap takes only an image: it "
+                                   "is sampled bilinear with clamping at the view-space normal")
 
 
 def test_a_null_normal_map_does_not_conflict_with_a_bump_map(tmp_path):
@@ -749,8 +763,8 @@ def test_phong_map_shading(tmp_path):
 def test_matcap_shading(tmp_path):
     m = material_scene(tmp_path, "{shading: matcap, matcap: m.png}")
     assert m.shading == "matcap"
-    assert_texture(m.matcap, tmp_path / "m.png", "trilinear", "repeat", 1, 1)
-    m = material_scene(tmp_path, "{shading: matcap, matcap: {image: m.png, filter: bilinear, wrap: clamp}}")
+    assert_texture(m.matcap, tmp_path / "m.png", "bilinear", "clamp", 1, 1)  # as sampled
+    m = material_scene(tmp_path, "{shading: matcap, matcap: {image: m.png}}")
     assert_texture(m.matcap, tmp_path / "m.png", "bilinear", "clamp", 1, 1)
     assert material_scene(tmp_path, "{matcap: null}").matcap is None
 
@@ -932,7 +946,7 @@ objects:
         f"objects[2]: {head}, phong shading, bump map h.png (strength 2, bilinear, clamp, scale 0.5x2)",
         f"objects[3]: {head}, phong_map shading, phong map 256x256",
         f"objects[4]: {head}, phong_map shading, texture t.png (trilinear, repeat), phong map 64x64",
-        f"objects[5]: {head}, matcap shading, matcap m.png (trilinear, repeat)",
+        f"objects[5]: {head}, matcap shading, matcap m.png (bilinear, clamp)",
         f"objects[6]: {head}, phong shading, normal map n.png (object space, nearest, repeat)",
         f"objects[7]: {head}, phong shading, no texture",
     ]

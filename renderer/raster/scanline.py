@@ -483,5 +483,14 @@ def raster_kernel(variant):
         counts[COUNT_FRAGMENTS] += fragments
         counts[COUNT_SHADED] += shaded
 
-    # error_model numpy: a division by zero gives inf, as IEEE does, never an exception.
+    # Each variant gets its own name: Numba names compiled functions by qualname and a
+    # per-process counter, so two variants compiled in different processes could share
+    # a symbol, and loaded from the disk cache into one process, bind to each other's
+    # environment. error_model numpy: a division by zero gives inf, never an exception.
+    raster_bands.__name__ = raster_bands.__qualname__ = "raster_bands_" + variant_key(variant)
     return njit(cache=True, nogil=True, error_model="numpy")(raster_bands)
+
+
+def variant_key(variant):
+    """A short name for a variant: its flags as bits, in hexadecimal."""
+    return format(sum(1 << k for k, flag in enumerate(variant) if flag), "x")
