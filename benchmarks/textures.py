@@ -29,8 +29,8 @@ from renderer import images, pipeline  # noqa: E402
 HERE = Path(__file__).resolve().parent / "scenes"
 
 
-def timed(path, frames, threads):
-    scene = renderer.load_scene(path)
+def timed(path, frames, threads, overrides=(), label=None):
+    scene = renderer.load_scene(path, overrides)
     image = renderer.render(scene, threads=threads)
     times, stages = [], {}
     for _ in range(frames):
@@ -42,7 +42,7 @@ def timed(path, frames, threads):
             stages.setdefault(name, []).append(seconds)
     median = statistics.median(times)
     pixels = scene.image.width * scene.image.height
-    print(f"{Path(path).name:24s} {1000 * median:8.1f} ms  {pixels / median / 1e6:7.1f} Mpx/s   "
+    print(f"{label or Path(path).name:24s} {1000 * median:8.1f} ms  {pixels / median / 1e6:7.1f} Mpx/s   "
           + ", ".join(f"{k} {1000 * statistics.median(v):.1f}" for k, v in stages.items()))
     return median, image
 
@@ -59,6 +59,20 @@ def main():
     print(f"  texturing costs {1000 * (textured - plain):.1f} ms a frame ({textured / plain:.2f}x)")
     phong, reference = timed(HERE / "heavy_phong_dir.yaml", args.frames, args.threads)
     fast, approx = timed(HERE / "heavy_phong_map.yaml", args.frames, args.threads)
+    report(phong, fast, approx, reference)
+    # The map's cost does not grow with the lights; Phong's does. Eight directional lights:
+    lights = ["lights=[{type: ambient, color: [0.05, 0.05, 0.05]}"] + [
+        f"{{type: directional, direction: [{x}, {y}, -1], color: [0.12, 0.11, 0.1]}}"
+        for x in (-1, 1) for y in (-1, 0, 1, 0.5)]
+    many = [", ".join(lights) + "]"]
+    phong8, reference8 = timed(HERE / "heavy_phong_dir.yaml", args.frames, args.threads, many,
+                               "phong, 8 lights")
+    fast8, approx8 = timed(HERE / "heavy_phong_map.yaml", args.frames, args.threads, many,
+                           "phong map, 8 lights")
+    report(phong8, fast8, approx8, reference8)
+
+
+def report(phong, fast, approx, reference):
     d = images.compare(approx, reference, tolerance=2)
     print(f"  phong map: {phong / fast:.2f}x the speed of phong ({1000 * (phong - fast):.1f} ms "
           f"saved); error against phong: PSNR {d.psnr:.1f} dB, max {d.max_abs}, "

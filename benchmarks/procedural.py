@@ -1,0 +1,58 @@
+"""Procedural texture benchmark: marble filling a 1920x1080 frame beside a flat colour.
+
+    python benchmarks/procedural.py [--frames 7] [--threads N]
+
+benchmarks/scenes/marble.yaml (a wall of marble, 6 octaves of Perlin turbulence per
+pixel, Phong lit) is rendered warm several times, then the same scene with the texture
+removed (``--set objects[0].material.texture=null``), and the median frame times, pixels
+per second and the cost of the pattern per pixel are printed. Medians: shared machines.
+"""
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import renderer  # noqa: E402
+from renderer import pipeline  # noqa: E402
+
+SCENE = Path(__file__).resolve().parent / "scenes" / "marble.yaml"
+
+
+def median_frame(overrides, frames, threads):
+    scene = renderer.load_scene(SCENE, overrides)
+    renderer.render(scene, threads=threads)  # compile or load the kernels
+    times, raster = [], []
+    for _ in range(frames):
+        stats = pipeline.RenderStats()
+        start = time.perf_counter()
+        renderer.render(scene, threads=threads, stats=stats)
+        times.append(time.perf_counter() - start)
+        raster.append(stats.seconds["raster and shade"])
+    return statistics.median(times), statistics.median(raster), scene
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=7)
+    parser.add_argument("--threads", type=int, default=None)
+    args = parser.parse_args()
+    marble, marble_raster, scene = median_frame([], args.frames, args.threads)
+    flat, flat_raster, _ = median_frame(["objects[0].material.texture=null"], args.frames,
+                                        args.threads)
+    pixels = scene.image.width * scene.image.height
+    threads = args.threads or pipeline.default_threads()
+    print(f"1920x1080, median of {args.frames} warm frames, threads={threads}")
+    print(f"  marble      {1000 * marble:7.1f} ms   {pixels / marble / 1e6:6.1f} Mpx/s   "
+          f"(raster and shade {1000 * marble_raster:.1f} ms)")
+    print(f"  flat colour {1000 * flat:7.1f} ms   {pixels / flat / 1e6:6.1f} Mpx/s   "
+          f"(raster and shade {1000 * flat_raster:.1f} ms)")
+    print(f"  marble costs {1e9 * (marble_raster - flat_raster) * threads / pixels:.0f} ns "
+          f"per pixel per thread ({marble / flat:.2f}x the flat frame)")
+
+
+if __name__ == "__main__":
+    main()
