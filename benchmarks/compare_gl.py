@@ -96,8 +96,12 @@ def main(argv=None):
             print(f"{name:<20} {err}")
             failed = True
             continue
+        try:
+            theirs = gl.render(scene, repeats=args.repeats)
+        except NotImplementedError as err:  # what the GL reference does not draw
+            print(f"{name:<20} skipped: {err}")
+            continue
         ours = renderer.render(scene)
-        theirs = gl.render(scene, repeats=args.repeats)
         d = images.compare(ours, theirs, tolerance=args.tolerance)
         edge = images.compare(ours, theirs, tolerance=EDGE_TOLERANCE,
                               max_fraction=MAX_EDGE_FRACTION)

@@ -78,7 +78,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from renderer import lightmaps, pipeline, shading, textures, transforms
+from renderer import lightmaps, pipeline, shading, textures, transforms, variants
 
 # Each run of faces with one material is drawn by a program made for that material's
 # shading mode, maps and the scene's lights, like our kernel variants (renderer/variants.py):
@@ -392,6 +392,9 @@ def _image_map(spec, filter=None, wrap=None, levels=None):
     """A Map of a scene TextureSpec: our decoded texels and, for trilinear, our
     box-filtered pyramid (renderer.textures.load_texture), so both renderers filter the
     same texels; ``filter``/``wrap`` override the spec's, ``levels`` limits the levels."""
+    if variants.is_procedural(spec):
+        raise NotImplementedError("procedural textures are not drawn by the GL reference "
+                                  f"({spec.name})")
     filter = filter or spec.filter
     wrap = wrap or spec.wrap
     loaded = textures.load_texture(spec.image, filter, wrap, spec.scale).levels

@@ -134,6 +134,8 @@ def diff(a, b, tolerance, max_fraction, output):
 
 from cli.stability import stability  # noqa: E402 (a command in its own module)
 main.add_command(stability)
+from cli.bench import bench  # noqa: E402
+main.add_command(bench)
 
 
 if __name__ == "__main__":

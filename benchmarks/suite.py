@@ -1,0 +1,456 @@
+"""The benchmark suite behind ``scanline bench``: what is measured, and how.
+
+Every scene is measured in a fresh Python process of its own (``python -m
+benchmarks.suite measure SCENE ...`` from the project folder, see :func:`measure`), so
+that its peak memory is its own and a scene that fails cannot take the others with it.
+In that process:
+
+1. the scene is loaded (a scene that does not load is *skipped*, with the one-line
+   reason) and rendered once, which compiles or loads its kernels (``first_render_s``);
+2. ``frames`` warm frames are rendered with a ``renderer.pipeline.RenderStats`` each:
+   the median frame time, triangles in / median, pixels shaded / median, and the median
+   of each stage (geometry, setup, raster and shade, output);
+3. peak memory, two figures: ``peak_rss_mb``, ``resource.getrusage(RUSAGE_SELF)
+   .ru_maxrss`` after those frames, the high-water mark of the whole process (the
+   interpreter, NumPy, Numba and LLVM, the kernels, the scene and every render buffer;
+   ``baseline_rss_mb`` is the same figure before the scene was loaded); and
+   ``tracemalloc_peak_mb``, the peak of what ``tracemalloc`` sees during one more warm
+   render: Python objects and NumPy buffers, those the compiled kernels allocate
+   included (Numba's runtime allocates through Python's allocator);
+4. unless told not to, the same scene with ``benchmarks.opengl.GLRenderer`` (Mesa
+   llvmpipe): its median frame over the same number of frames (``GLRenderer.render``'s
+   ``last_seconds``: clear, draw and glFinish, no upload or shader compile; ours is the
+   whole ``renderer.render`` call), the ratio ours / llvmpipe, and the PSNR of the two
+   images (``renderer.images.compare``).
+
+A scene whose first render compiled kernels (Numba's compile events) rather than loading
+them from the cache is measured again in another fresh process, since compiling raises
+the peak memory. The parent process (:func:`run_scenes`, :func:`kernels`, :func:`startup`,
+:func:`scaling`) collects the workers' JSON; ``cli/bench.py`` prints it. Medians
+throughout, because the machines are shared.
+"""
+import argparse
+import json
+import math
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+EXAMPLES = ROOT / "scenes"
+HERE = Path(__file__).resolve().parent / "scenes"
+
+DEFAULT_FRAMES = 7
+QUICK_FRAMES = 3
+STAGES = ("geometry", "setup", "raster and shade", "output")
+
+#: The default set besides the example scenes: (name, path, what it stresses).
+BENCHMARK_SCENES = (
+    ("heavy", EXAMPLES / "heavy.yaml", "104k triangles, Phong, two lights"),
+    ("fill_textured", HERE / "fill_textured.yaml", "fill-bound: a trilinear-textured plane"),
+    ("many_small", HERE / "many_small.yaml", "1M triangles, most under 4 pixels"),
+    ("clipping", HERE / "clipping.yaml", "inside a tunnel: 65k triangles cross near"),
+    ("marble", HERE / "marble.yaml", "procedural marble filling the frame"),
+)
+
+KERNEL_SCENES = (("flat", HERE / "kernels_flat.yaml"),
+                 ("every feature", HERE / "kernels_full.yaml"))
+STARTUP_SCENE = EXAMPLES / "shading_modes.yaml"     # 640x480
+STARTUP_RUNS = 5
+RESOLUTIONS = ((640, 480), (1280, 720), (1920, 1080), (3840, 2160))
+RESOLUTION_SCENE = EXAMPLES / "heavy.yaml"
+# The many_small torus (1920x1080) with (segments, rings): 2 * segments * rings triangles.
+TRIANGLE_STEPS = ((32, 16), (100, 50), (316, 158), (1000, 500), (2000, 1000))
+TRIANGLE_SCENE = HERE / "many_small.yaml"
+
+#: Targets printed beside the figures (never asserted): key -> (text, test).
+TARGETS = {
+    "heavy_vs_gl": ("heavy scene at most 1.5x llvmpipe", lambda x: x <= 1.5),
+    "fill_vs_gl": ("fill-bound at most 2x llvmpipe", lambda x: x <= 2.0),
+    "many_small_tps": ("many small triangles at least 10M triangles/s", lambda x: x >= 10e6),
+    "startup_warm": ("640x480 process, warm cache, under 1.0 s", lambda x: x < 1.0),
+    "startup_cold": ("640x480 process, empty cache, under 20 s", lambda x: x < 20.0),
+    "heavy_memory": ("heavy scene peak memory under 500 MB", lambda x: x < 500.0),
+}
+
+MB = 1e6
+
+
+def default_scenes(quick=False):
+    """(name, path) of the scenes ``scanline bench`` runs without SCENE arguments: the
+    benchmark scenes, then every example scene (``quick``: the example scenes only)."""
+    chosen = [] if quick else [(name, path) for name, path, _ in BENCHMARK_SCENES]
+    seen = {path.resolve() for _, path in chosen}
+    for path in sorted(EXAMPLES.glob("*.yaml")):
+        if path.resolve() not in seen:
+            chosen.append((path.stem, path))
+    return chosen
+
+
+def display_path(path):
+    """``path`` relative to the project (or the working folder) where it lies inside."""
+    path = Path(path)
+    for base in (ROOT, Path.cwd()):
+        try:
+            return str(path.resolve().relative_to(base.resolve()))
+        except ValueError:
+            pass
+    return str(path)
+
+
+def default_threads():
+    from renderer import pipeline
+
+    return pipeline.default_threads()
+
+
+def load_average():
+    """The 1-minute load average (None where the system has none): on a shared machine,
+    above the core count means other processes slowed these figures."""
+    try:
+        return os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return None
+
+
+# --------------------------------------------------------------------- one scene, measured
+
+
+def _maxrss_bytes():
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak if sys.platform == "darwin" else peak * 1024   # Linux reports KiB
+
+
+def _one_line(err):
+    text = str(err).strip().splitlines()
+    return f"{type(err).__name__}: {text[0] if text else ''}".rstrip(": ")
+
+
+def measure(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True):
+    """Measure one scene in this process (see the module's docstring); returns a dict
+    that ``json.dumps`` takes. ``status`` is "ok", or "skipped" with ``reason`` when the
+    scene does not load; GL's figures are under ``gl`` (``gl.error`` where GL failed)."""
+    import tracemalloc
+
+    import renderer
+    from renderer import images, pipeline
+    from renderer.errors import ScanlineError
+
+    baseline = _maxrss_bytes()
+    result = {"path": display_path(path), "overrides": list(overrides), "status": "ok",
+              "reason": None, "frames": frames,
+              "threads": threads or pipeline.default_threads()}
+    try:
+        scene = renderer.load_scene(path, overrides=list(overrides))
+    except (ScanlineError, OSError, ValueError) as err:
+        result.update(status="skipped", reason=str(err).strip().splitlines()[0])
+        return result
+    width, height, samples = scene.image.width, scene.image.height, scene.render.samples
+    result.update(width=width, height=height, samples=samples)
+
+    with _compile_recorder() as compiles:
+        start = time.perf_counter()
+        ours = renderer.render(scene, threads=threads)      # compile or load the kernels
+        result["first_render_s"] = time.perf_counter() - start
+    # Whether Numba compiled (rather than loaded from its cache) anything: compiling
+    # raises the process's peak memory (LLVM), so run_scenes measures such a scene again.
+    result["compiled"] = None if compiles is None else bool(compiles.buffer)
+    times, stages, counts = [], {}, {}
+    for _ in range(max(1, frames)):
+        stats = pipeline.RenderStats()
+        start = time.perf_counter()
+        ours = renderer.render(scene, threads=threads, stats=stats)
+        times.append(time.perf_counter() - start)
+        for name, seconds in stats.seconds.items():
+            stages.setdefault(name, []).append(seconds)
+        counts = stats.counts
+    median = statistics.median(times)
+    result.update(
+        times_s=times, median_s=median, min_s=min(times),
+        triangles=counts.get("triangles in", 0), counts=counts,
+        stages_s={name: statistics.median(values) for name, values in stages.items()},
+        triangles_per_s=counts.get("triangles in", 0) / median,
+        pixels_per_s=width * height * samples * samples / median,
+        shaded_pixels_per_s=counts.get("pixels shaded", 0) / median,
+        peak_rss_mb=_maxrss_bytes() / MB, baseline_rss_mb=baseline / MB,
+    )
+    tracemalloc.start()
+    try:
+        renderer.render(scene, threads=threads)
+        result["tracemalloc_peak_mb"] = tracemalloc.get_traced_memory()[1] / MB
+    finally:
+        tracemalloc.stop()
+
+    if gl:
+        result["gl"] = _measure_gl(scene, ours, frames, threads, images)
+    return result
+
+
+def _compile_recorder():
+    """A recorder of Numba's compile events (numba.core.event), or a null context that
+    gives None where this Numba has no event API."""
+    import contextlib
+
+    try:
+        from numba.core import event
+        return event.install_recorder("numba:compile")
+    except (ImportError, AttributeError):
+        return contextlib.nullcontext(None)
+
+
+def _measure_gl(scene, ours, frames, threads, images):
+    """GL's median frame, ours / GL and the PSNR, or {"error": why}."""
+    try:
+        from benchmarks.opengl import GLRenderer
+    except Exception as err:   # noqa: BLE001 - any import failure is a reason to show
+        return {"error": _one_line(err)}
+    gl = GLRenderer(threads=threads)
+    try:
+        ok, reason = gl.available()
+        if not ok:
+            return {"error": reason, "unavailable": True}
+        theirs = gl.render(scene, repeats=max(1, frames))
+        out = {"renderer": str(gl.info.get("GL_RENDERER", "")), "median_s": gl.last_seconds,
+               "times_s": list(gl.last_times)}
+        diff = images.compare(ours, theirs)
+        out["psnr"] = None if math.isinf(diff.psnr) else diff.psnr   # JSON has no inf
+        out["identical"] = diff.max_abs == 0
+        out["max_abs"] = int(diff.max_abs)
+        return out
+    except Exception as err:   # noqa: BLE001 - GL's failure is a note, not the end
+        return {"error": _one_line(err)}
+    finally:
+        try:
+            gl.close()
+        except Exception:   # noqa: BLE001
+            pass
+
+
+def run_worker(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True,
+               cache_dir=None, timeout=3600):
+    """:func:`measure` in a fresh process; ``cache_dir``: its NUMBA_CACHE_DIR (an empty
+    folder times a cold compile). Returns the dict, with status "failed" and the last
+    line the process wrote where it did not finish."""
+    with tempfile.TemporaryDirectory(prefix="scanline-bench-") as tmp:
+        out = Path(tmp) / "result.json"
+        # -m from the project folder: benchmarks.opengl imports as it does in the tests.
+        command = [sys.executable, "-m", "benchmarks.suite", "measure",
+                   str(Path(path).resolve()), "--frames", str(frames), "--out", str(out)]
+        if threads:
+            command += ["--threads", str(threads)]
+        for item in overrides:
+            command += ["--set", item]
+        if not gl:
+            command.append("--no-gl")
+        env = dict(os.environ)
+        if cache_dir is not None:
+            env["NUMBA_CACHE_DIR"] = str(cache_dir)
+        base = {"path": display_path(path), "overrides": list(overrides), "frames": frames,
+                "status": "failed"}
+        try:
+            done = subprocess.run(command, cwd=ROOT, env=env, capture_output=True,
+                                  text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return {**base, "reason": f"timed out after {timeout} s"}
+        if done.returncode != 0 or not out.exists():
+            lines = [line for line in (done.stderr or done.stdout).splitlines() if line.strip()]
+            return {**base, "reason": lines[-1].strip() if lines
+                    else f"exit status {done.returncode}"}
+        result = json.loads(out.read_text())
+        result["path"] = base["path"]
+        if result.get("reason"):   # name the scene as it was given, not the worker's path
+            result["reason"] = result["reason"].replace(str(Path(path).resolve()), base["path"])
+        return result
+
+
+def gl_status(threads=None):
+    """(ok, "llvmpipe (...)" or the reason GL cannot start), checked in this process."""
+    try:
+        from benchmarks.opengl import GLRenderer
+    except Exception as err:   # noqa: BLE001
+        return False, f"benchmarks.opengl does not import: {_one_line(err)}"
+    gl = GLRenderer(threads=threads)
+    try:
+        return gl.available()
+    except Exception as err:   # noqa: BLE001
+        return False, _one_line(err)
+    finally:
+        try:
+            gl.close()
+        except Exception:   # noqa: BLE001
+            pass
+
+
+def run_scenes(scenes, frames, threads, gl, progress=None):
+    """Measure each (name, path) in its own process; ``progress(i, n, name, result)`` is
+    called before (result None) and after each. Returns the list of result dicts."""
+    results = []
+    for index, (name, path) in enumerate(scenes, 1):
+        if progress:
+            progress(index, len(scenes), name, None)
+        result = run_worker(path, frames, threads, gl=gl)
+        if result.get("compiled"):
+            # Its kernels were compiled in that process, not loaded: measure it again,
+            # with them cached, so that its peak memory is the scene's and not LLVM's.
+            first = result["first_render_s"]
+            result = run_worker(path, frames, threads, gl=gl)
+            result["compiled_first_render_s"] = first
+        result["name"] = name
+        results.append(result)
+        if progress:
+            progress(index, len(scenes), name, result)
+    return results
+
+
+# ------------------------------------------------------------------------ --full sections
+
+
+def kernels(frames, threads, progress=None):
+    """The flat scene against the same geometry with every feature on: warm frame time
+    and the first render in a process with an empty Numba cache (everything compiles:
+    its compile time is first render - warm median)."""
+    out = []
+    for name, path in KERNEL_SCENES:
+        if progress:
+            progress(f"kernels: {name} ({path.name}), empty cache")
+        with tempfile.TemporaryDirectory(prefix="scanline-bench-cache-") as cache:
+            result = run_worker(path, frames, threads, gl=False, cache_dir=cache)
+        result["name"] = name
+        if result["status"] == "ok":
+            result["compile_s"] = max(0.0, result["first_render_s"] - result["median_s"])
+        out.append(result)
+    return out
+
+
+def _process_seconds(scene, cache_dir, output):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "cli.main", "render", str(scene), "-o",
+                           str(output)], cwd=ROOT, env=env, capture_output=True, text=True)
+    seconds = time.perf_counter() - start
+    if done.returncode != 0:
+        lines = done.stderr.strip().splitlines() or [f"exit status {done.returncode}"]
+        raise RuntimeError(lines[-1])
+    return seconds
+
+
+def startup(scene=STARTUP_SCENE, runs=STARTUP_RUNS, progress=None):
+    """Wall time of whole ``scanline render`` processes on a 640x480 scene (start to
+    image written): first with an empty Numba cache, then ``runs`` times with the cache
+    that run filled (the median)."""
+    result = {"path": display_path(scene), "runs": runs}
+    try:
+        with tempfile.TemporaryDirectory(prefix="scanline-bench-start-") as tmp:
+            cache, image = Path(tmp) / "numba-cache", Path(tmp) / "first.png"
+            if progress:
+                progress(f"start-up: {Path(scene).name}, empty cache")
+            result["cold_s"] = _process_seconds(scene, cache, image)
+            if progress:
+                progress(f"start-up: {Path(scene).name}, warm cache x{runs}")
+            warm = [_process_seconds(scene, cache, image) for _ in range(runs)]
+    except RuntimeError as err:
+        result.update(status="failed", reason=str(err))
+        return result
+    result.update(status="ok", warm_times_s=warm, warm_s=statistics.median(warm))
+    return result
+
+
+def fit_exponent(sizes, seconds):
+    """The least-squares slope of log(seconds) against log(size): time ~ size^slope."""
+    points = [(math.log(s), math.log(t)) for s, t in zip(sizes, seconds) if s > 0 and t > 0]
+    if len(points) < 2:
+        return None
+    mx = sum(x for x, _ in points) / len(points)
+    my = sum(y for _, y in points) / len(points)
+    sxx = sum((x - mx) ** 2 for x, _ in points)
+    return sum((x - mx) * (y - my) for x, y in points) / sxx if sxx else None
+
+
+def scaling(frames, threads, progress=None):
+    """Frame time against resolution (the heavy scene) and against triangle count (the
+    many_small torus at 1920x1080), each with its fitted exponent."""
+    out = {}
+    rows = []
+    for width, height in RESOLUTIONS:
+        if progress:
+            progress(f"scaling: {RESOLUTION_SCENE.name} at {width}x{height}")
+        result = run_worker(RESOLUTION_SCENE, frames, threads, gl=False,
+                            overrides=(f"image.width={width}", f"image.height={height}"))
+        result.update(size=width * height, label=f"{width}x{height}")
+        rows.append(result)
+    out["resolution"] = {"scene": display_path(RESOLUTION_SCENE), "size": "pixels",
+                         "points": rows, "exponent": _exponent(rows)}
+    rows = []
+    for segments, rings in TRIANGLE_STEPS:
+        if progress:
+            progress(f"scaling: torus {segments}x{rings} ({2 * segments * rings:,} triangles)")
+        result = run_worker(TRIANGLE_SCENE, frames, threads, gl=False,
+                            overrides=(f"objects[0].primitive.segments={segments}",
+                                       f"objects[0].primitive.rings={rings}"))
+        result.update(size=2 * segments * rings, label=f"{2 * segments * rings:,}")
+        rows.append(result)
+    out["triangles"] = {"scene": display_path(TRIANGLE_SCENE), "size": "triangles",
+                        "points": rows, "exponent": _exponent(rows)}
+    return out
+
+
+def _exponent(rows):
+    ok = [r for r in rows if r.get("status") == "ok"]
+    return fit_exponent([r["size"] for r in ok], [r["median_s"] for r in ok])
+
+
+def targets(results, startup_result=None):
+    """Each target: {key, text, value, unit, met} (value None where not measured)."""
+    by_name = {r.get("name"): r for r in results if r.get("status") == "ok"}
+
+    def ratio(name):
+        gl = (by_name.get(name) or {}).get("gl") or {}
+        return by_name[name]["median_s"] / gl["median_s"] if gl.get("median_s") else None
+
+    values = {
+        "heavy_vs_gl": (ratio("heavy") if "heavy" in by_name else None, "x"),
+        "fill_vs_gl": (ratio("fill_textured") if "fill_textured" in by_name else None, "x"),
+        "many_small_tps": ((by_name["many_small"]["triangles_per_s"]
+                            if "many_small" in by_name else None), "triangles/s"),
+        "startup_warm": ((startup_result or {}).get("warm_s"), "s"),
+        "startup_cold": ((startup_result or {}).get("cold_s"), "s"),
+        "heavy_memory": ((by_name["heavy"]["peak_rss_mb"] if "heavy" in by_name else None),
+                         "MB"),
+    }
+    out = []
+    for key, (text, test) in TARGETS.items():
+        value, unit = values[key]
+        out.append({"key": key, "text": text, "value": value, "unit": unit,
+                    "met": None if value is None else bool(test(value))})
+    return out
+
+
+# ------------------------------------------------------------------------------- worker
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description="Measure one scene (run by scanline bench).")
+    sub = parser.add_subparsers(dest="command", required=True)
+    one = sub.add_parser("measure", help="measure one scene; write the JSON to --out")
+    one.add_argument("scene")
+    one.add_argument("--frames", type=int, default=DEFAULT_FRAMES)
+    one.add_argument("--threads", type=int, default=None)
+    one.add_argument("--set", dest="sets", action="append", default=[])
+    one.add_argument("--no-gl", action="store_true")
+    one.add_argument("--out", required=True)
+    args = parser.parse_args(argv)
+    result = measure(args.scene, args.frames, args.threads, args.sets, gl=not args.no_gl)
+    Path(args.out).write_text(json.dumps(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,285 @@
+"""``scanline bench``: frame times, throughput, memory and stages, beside OpenGL (llvmpipe).
+
+The measuring is ``benchmarks/suite.py`` (each scene in a fresh process of its own); this
+module chooses the scenes, reports progress on standard error and prints the table (or
+``--json``). It needs the source tree: ``benchmarks/`` beside ``cli/``.
+"""
+import json
+import sys
+from pathlib import Path
+
+import click
+
+ROOT = Path(__file__).resolve().parents[1]
+
+STAGE_HEADS = (("geometry", "geom"), ("setup", "setup"), ("raster and shade", "raster"),
+               ("output", "output"))
+
+
+def load_suite():
+    """benchmarks/suite.py, imported from the source tree this command belongs to."""
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    try:
+        from benchmarks import suite
+    except ImportError as err:
+        raise click.ClickException(
+            f"scanline bench needs the source tree (benchmarks/ beside cli/): {err}")
+    return suite
+
+
+# ---------------------------------------------------------------------------- formatting
+
+
+def _num(value, fmt, scale=1.0):
+    return "-" if value is None else format(value * scale, fmt)
+
+
+def _table(heads, rows, left=1):
+    """Aligned columns: the first ``left`` columns to the left, the rest to the right. A
+    row given as (cells, text) prints ``cells`` then ``text`` in place of the rest."""
+    widths = [len(h) for h in heads]
+    for row in rows:
+        cells = row[0] if isinstance(row, tuple) else row
+        for k, cell in enumerate(cells):
+            widths[k] = max(widths[k], len(cell))
+
+    def line(cells):
+        out = [c.ljust(w) if k < left else c.rjust(w)
+               for k, (c, w) in enumerate(zip(cells, widths))]
+        return "  ".join(out)
+
+    lines = [line(heads), "  ".join("-" * w for w in widths)]
+    for row in rows:
+        if isinstance(row, tuple):
+            cells, text = row
+            lines.append((line(cells) + "  " + text).rstrip())
+        else:
+            lines.append(line(row).rstrip())
+    return lines
+
+
+def _size(r):
+    size = f"{r['width']}x{r['height']}"
+    return size + (f"x{r['samples']}" if r.get("samples", 1) > 1 else "")
+
+
+def _gl_cells(r):
+    gl = r.get("gl") or {}
+    if not gl.get("median_s"):
+        return ["-", "-", "-"]
+    psnr = "inf" if gl.get("psnr") is None else f"{gl['psnr']:.1f}"
+    return [f"{1000 * gl['median_s']:.1f}", f"{r['median_s'] / gl['median_s']:.2f}", psnr]
+
+
+def scene_lines(results):
+    heads = ["scene", "size", "triangles", "ms", "Mtri/s", "Mpx/s", "RSS MB", "heap MB",
+             *[h for _, h in STAGE_HEADS], "GL ms", "ours/GL", "PSNR"]
+    rows = []
+    for r in results:
+        name = r.get("name") or Path(r["path"]).stem
+        if r["status"] != "ok":
+            rows.append(([name], f"{r['status']}: {r.get('reason')}"))
+            continue
+        stages = r.get("stages_s", {})
+        cells = [name, _size(r), f"{r['triangles']:,}", f"{1000 * r['median_s']:.1f}",
+                 _num(r["triangles_per_s"], ".2f", 1e-6),
+                 _num(r["shaded_pixels_per_s"], ".1f", 1e-6),
+                 _mb(r.get("peak_rss_mb")), _mb(r.get("tracemalloc_peak_mb")),
+                 *[_num(stages.get(key), ".1f", 1000) for key, _ in STAGE_HEADS],
+                 *_gl_cells(r)]
+        notes = []
+        if r.get("compiled"):
+            notes.append("compiled its kernels twice: RSS includes LLVM's")
+        gl_error = (r.get("gl") or {}).get("error")
+        if gl_error and not (r.get("gl") or {}).get("unavailable"):
+            notes.append(f"GL: {gl_error}")
+        rows.append((cells, "; ".join(notes)) if notes else cells)
+    return _table(heads, rows)
+
+
+LEGEND = """\
+ms: median frame (the whole renderer.render call); Mtri/s: triangles in / median;
+Mpx/s: pixels shaded / median; RSS MB: peak resident memory of the scene's own fresh
+process (ru_maxrss: interpreter, Numba and the cached kernels included; a scene whose
+kernels had to compile is measured again once they are cached); heap MB: tracemalloc peak
+of one warm render (Python and NumPy allocations, the kernels' arrays included);
+geom, setup, raster, output: median ms of each stage (RenderStats); GL ms: llvmpipe's
+median frame (clear, draw, glFinish; no upload); ours/GL: ms / GL ms; PSNR: ours
+against llvmpipe's image in dB (inf: identical)."""
+
+
+def _mb(value):
+    return "-" if value is None else format(value, ".1f" if value < 10 else ".0f")
+
+
+def target_lines(targets):
+    width = max(len(t["text"]) for t in targets)
+    out = ["targets (printed beside the figures, not asserted):"]
+    for t in targets:
+        value, unit = t["value"], t["unit"]
+        if value is None:
+            shown, verdict = "-", "not measured in this run"
+        else:
+            if unit == "triangles/s":
+                shown = f"{value / 1e6:.2f}M triangles/s"
+            elif unit == "x":
+                shown = f"{value:.2f}x"
+            elif unit == "MB":
+                shown = f"{value:.0f} MB"
+            else:
+                shown = f"{value:.2f} s"
+            verdict = "met" if t["met"] else "missed"
+        out.append(f"  {t['text']:<{width}}  {shown:>18}  {verdict}")
+    return out
+
+
+def kernel_lines(rows):
+    heads = ["variant", "scene", "triangles", "frame ms", "first render s", "compile s"]
+    table = []
+    for r in rows:
+        if r["status"] != "ok":
+            table.append(([r["name"], Path(r["path"]).name], f"{r['status']}: {r['reason']}"))
+            continue
+        table.append([r["name"], Path(r["path"]).name, f"{r['triangles']:,}",
+                      f"{1000 * r['median_s']:.1f}", f"{r['first_render_s']:.2f}",
+                      f"{r['compile_s']:.2f}"])
+    return (["specialised kernels: warm frame, and the first render of a fresh process "
+             "with an empty Numba cache",
+             "(compile = first render - warm frame; it includes the kernels both share)"]
+            + ["  " + line for line in _table(heads, table, left=2)])
+
+
+def startup_lines(s, targets):
+    by_key = {t["key"]: t for t in targets}
+    out = [f"start-up: time to first image, a whole `scanline render` process, {s['path']}"]
+    if s.get("status") != "ok":
+        return out + [f"  failed: {s.get('reason')}"]
+    for key, label, value, extra in (
+            ("startup_cold", "empty cache", s["cold_s"], ""),
+            ("startup_warm", "warm cache", s["warm_s"],
+             f" (median of {s['runs']}, min {min(s['warm_times_s']):.2f} s)")):
+        t = by_key[key]
+        out.append(f"  {label:<11} {value:6.2f} s{extra}   target: {t['text'].split(', ')[-1]}"
+                   f" ({'met' if t['met'] else 'missed'})")
+    return out
+
+
+def scaling_lines(name, part):
+    heads = [part["size"], "ms", "M " + part["size"] + "/s"]
+    rows = []
+    for p in part["points"]:
+        if p["status"] != "ok":
+            rows.append(([p["label"]], f"{p['status']}: {p['reason']}"))
+            continue
+        rows.append([p["label"], f"{1000 * p['median_s']:.1f}",
+                     f"{p['size'] / p['median_s'] / 1e6:.2f}"])
+    slope = part["exponent"]
+    fit = "-" if slope is None else f"{slope:.2f}"
+    return ([f"scaling against {name} ({part['scene']}):"]
+            + ["  " + line for line in _table(heads, rows)]
+            + [f"  fitted exponent: time ~ {part['size']}^{fit} (least squares on log-log)"])
+
+
+# ------------------------------------------------------------------------------- command
+
+
+@click.command()
+@click.argument("scenes", nargs=-1, type=click.Path(dir_okay=False))
+@click.option("--frames", type=click.IntRange(min=1),
+              help="Warm frames per scene after one that compiles (default 7; 3 with --quick).")
+@click.option("--threads", type=click.IntRange(min=1),
+              help="Raster threads, ours and llvmpipe's (default: all cores).")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON for machines instead of tables.")
+@click.option("--no-gl", is_flag=True, help="Do not run the OpenGL (llvmpipe) reference.")
+@click.option("--quick", is_flag=True, help="Only the example scenes (scenes/*.yaml), 3 frames.")
+@click.option("--full", is_flag=True,
+              help="Also specialised kernels (cold compiles), start-up processes and "
+                   "scaling with resolution and triangles: minutes.")
+def bench(scenes, frames, threads, as_json, no_gl, quick, full):
+    """Benchmark SCENEs (default: the benchmark and example scenes) against OpenGL.
+
+    Each scene is rendered once to compile or load its kernels, then FRAMES more times in
+    a fresh process of its own; the table shows the median frame, triangles and shaded
+    pixels per second, peak memory, the time of each stage and, beside them, Mesa
+    llvmpipe's median frame for the same scene, the ratio and the PSNR of the images.
+    """
+    suite = load_suite()
+    frames = frames or (suite.QUICK_FRAMES if quick else suite.DEFAULT_FRAMES)
+    chosen = ([(Path(p).stem, Path(p)) for p in scenes] if scenes
+              else suite.default_scenes(quick=quick))
+    cores = suite.default_threads()
+    used = threads or cores
+
+    def note(text):
+        click.echo(text, err=True)
+
+    def head(text):
+        if not as_json:
+            click.echo(text)
+
+    plural = "s" if len(chosen) != 1 else ""
+    head(f"scanline bench: {len(chosen)} scene{plural}, median of {frames} warm frames, "
+         f"threads {used} (of {cores} cores)")
+    gl_info = {"available": False, "reason": "--no-gl"}
+    if not no_gl:
+        ok, reason = suite.gl_status(threads)
+        if ok:
+            gl_info = {"available": True, "renderer": reason}
+            head(f"OpenGL reference: {reason}, threads {used}")
+        else:
+            gl_info = {"available": False, "reason": reason}
+            (note if as_json else head)(f"OpenGL reference unavailable, ours alone: {reason}")
+
+    def progress(index, total, name, result):
+        if result is None:
+            click.echo(f"[{index}/{total}] {name} ...", err=True, nl=False)
+        elif result["status"] == "ok":
+            gl = result.get("gl") or {}
+            extra = f", GL {1000 * gl['median_s']:.1f} ms" if gl.get("median_s") else ""
+            click.echo(f" {1000 * result['median_s']:.1f} ms{extra}", err=True)
+        else:
+            click.echo(f" {result['status']}: {result.get('reason')}", err=True)
+
+    load_before = suite.load_average()
+    results = suite.run_scenes(chosen, frames, threads, gl_info["available"], progress)
+    load_after = suite.load_average()
+    report = {"frames": frames, "threads": used, "cores": cores, "gl": gl_info,
+              "load_average": [load_before, load_after], "scenes": results}
+    if not as_json:
+        click.echo("")
+        for line in scene_lines(results):
+            click.echo(line)
+        click.echo("")
+        click.echo(LEGEND)
+        loads = [x for x in (load_before, load_after) if x is not None]
+        if loads:
+            busy = max(loads) > cores
+            click.echo(f"load average {' -> '.join(f'{x:.1f}' for x in loads)} on {cores} "
+                       f"cores" + (": other processes were running; these times are slower"
+                                   "\nthan an idle machine's" if busy else ""))
+
+    startup = None
+    if full:
+        report["kernels"] = suite.kernels(frames, threads, note)
+        startup = report["startup"] = suite.startup(progress=note)
+        report["scaling"] = suite.scaling(frames, threads, note)
+    report["targets"] = suite.targets(results, startup)
+
+    if as_json:
+        click.echo(json.dumps(report, indent=2))
+    else:
+        if full:
+            for block in (kernel_lines(report["kernels"]),
+                          startup_lines(report["startup"], report["targets"]),
+                          scaling_lines("resolution", report["scaling"]["resolution"]),
+                          scaling_lines("triangle count", report["scaling"]["triangles"])):
+                click.echo("")
+                for line in block:
+                    click.echo(line)
+        click.echo("")
+        for line in target_lines(report["targets"]):
+            click.echo(line)
+    if any(r["status"] == "failed" for r in results):
+        sys.exit(1)
+

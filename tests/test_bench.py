@@ -1,0 +1,78 @@
+"""`scanline bench`: the JSON has every figure, the table prints (one tiny scene, no GL)."""
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from cli.bench import load_suite
+from cli.main import main
+
+TINY = """\
+image: {width: 48, height: 32}
+lights:
+  - {type: ambient, color: [0.1, 0.1, 0.1]}
+  - {type: directional, direction: [0, 0, -1], color: [0.9, 0.9, 0.9]}
+objects:
+  - primitive: {type: sphere, radius: 1, segments: 16, rings: 8}
+    material: {shading: gouraud}
+"""
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    path = tmp_path / "tiny.yaml"
+    path.write_text(TINY)
+    return path
+
+
+def bench(*args):
+    return CliRunner().invoke(main, ["bench", *[str(a) for a in args]])
+
+
+def test_json_has_the_figures(tiny):
+    result = bench(tiny, "--frames", 2, "--no-gl", "--json")
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)          # progress goes to stderr, not here
+    assert report["frames"] == 2 and report["threads"] >= 1
+    assert report["gl"]["available"] is False
+    [scene] = report["scenes"]
+    assert scene["status"] == "ok", scene
+    assert (scene["width"], scene["height"]) == (48, 32)
+    assert len(scene["times_s"]) == 2
+    for key in ("median_s", "first_render_s", "triangles", "triangles_per_s",
+                "shaded_pixels_per_s", "peak_rss_mb", "tracemalloc_peak_mb"):
+        assert scene[key] > 0, key
+    assert scene["triangles"] == 2 * 16 * 7
+    assert set(scene["stages_s"]) >= {"geometry", "setup", "raster and shade", "output"}
+    assert all(seconds > 0 for seconds in scene["stages_s"].values())
+    assert "gl" not in scene
+    assert [t["key"] for t in report["targets"]]
+    assert "[1/1] tiny" in result.stderr
+
+
+def test_table_prints(tiny, tmp_path):
+    broken = tmp_path / "broken.yaml"
+    broken.write_text(TINY.replace("shading: gouraud", "shading: glossy"))
+    result = bench(broken, tiny, "--frames", 2, "--no-gl")
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    head = next(line for line in lines if line.startswith("scene "))
+    for column in ("size", "triangles", "ms", "Mtri/s", "Mpx/s", "RSS MB", "heap MB",
+                   "raster", "GL ms", "ours/GL", "PSNR"):
+        assert column in head
+    row = next(line for line in lines if line.startswith("tiny "))
+    cells = row.split()
+    assert cells[1] == "48x32" and cells[2] == "224"
+    assert cells[-3:] == ["-", "-", "-"]          # no GL: its columns show "-"
+    assert len(row) <= len(head)                  # aligned under the header
+    assert "threads" in lines[0]
+    skipped = next(line for line in lines if line.startswith("broken "))
+    assert "skipped: " in skipped and "objects[0].material.shading" in skipped
+
+
+def test_fitted_exponent():
+    fit_exponent = load_suite().fit_exponent     # benchmarks/ as the command finds it
+
+    assert fit_exponent([1e3, 1e4, 1e5], [0.002, 0.02, 0.2]) == pytest.approx(1.0)
+    assert fit_exponent([1, 4, 16], [1.0, 2.0, 4.0]) == pytest.approx(0.5)
+    assert fit_exponent([10], [1.0]) is None
