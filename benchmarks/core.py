@@ -23,21 +23,13 @@ sys.path.insert(0, str(ROOT))
 
 import renderer  # noqa: E402
 from renderer import pipeline  # noqa: E402
+from warm import warm_frames  # noqa: E402
 
 
 def warm(scene_path, frames, threads):
     scene = renderer.load_scene(scene_path)
-    renderer.render(scene, threads=threads)  # compile or load the kernels
-    times, stages, counts = [], {}, {}
-    for _ in range(frames):
-        stats = pipeline.RenderStats()
-        start = time.perf_counter()
-        renderer.render(scene, threads=threads, stats=stats)
-        times.append(time.perf_counter() - start)
-        for name, seconds in stats.seconds.items():
-            stages.setdefault(name, []).append(seconds)
-        counts = stats.counts
-    return scene, times, {k: statistics.median(v) for k, v in stages.items()}, counts
+    run = warm_frames(scene, frames, threads)
+    return scene, run.times, run.stages, run.counts
 
 
 def process_time(scene_path, cache_dir, out):

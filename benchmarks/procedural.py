@@ -8,9 +8,7 @@ removed (``--set objects[0].material.texture=null``), and the median frame times
 per second and the cost of the pattern per pixel are printed. Medians: shared machines.
 """
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -18,21 +16,15 @@ sys.path.insert(0, str(ROOT))
 
 import renderer  # noqa: E402
 from renderer import pipeline  # noqa: E402
+from warm import warm_frames  # noqa: E402
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "marble.yaml"
 
 
 def median_frame(overrides, frames, threads):
     scene = renderer.load_scene(SCENE, overrides)
-    renderer.render(scene, threads=threads)  # compile or load the kernels
-    times, raster = [], []
-    for _ in range(frames):
-        stats = pipeline.RenderStats()
-        start = time.perf_counter()
-        renderer.render(scene, threads=threads, stats=stats)
-        times.append(time.perf_counter() - start)
-        raster.append(stats.seconds["raster and shade"])
-    return statistics.median(times), statistics.median(raster), scene
+    run = warm_frames(scene, frames, threads)
+    return run.median, run.stages["raster and shade"], scene
 
 
 def main():

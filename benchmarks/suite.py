@@ -141,6 +141,7 @@ def measure(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True):
     import tracemalloc
 
     import renderer
+    from benchmarks.warm import warm_frames
     from renderer import images, pipeline
     from renderer.errors import ScanlineError
 
@@ -163,20 +164,12 @@ def measure(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True):
     # Whether Numba compiled (rather than loaded from its cache) anything: compiling
     # raises the process's peak memory (LLVM), so run_scenes measures such a scene again.
     result["compiled"] = None if compiles is None else bool(compiles.buffer)
-    times, stages, counts = [], {}, {}
-    for _ in range(max(1, frames)):
-        stats = pipeline.RenderStats()
-        start = time.perf_counter()
-        ours = renderer.render(scene, threads=threads, stats=stats)
-        times.append(time.perf_counter() - start)
-        for name, seconds in stats.seconds.items():
-            stages.setdefault(name, []).append(seconds)
-        counts = stats.counts
-    median = statistics.median(times)
+    run = warm_frames(scene, frames, threads, first=False)
+    times, counts, ours, median = run.times, run.counts, run.image, run.median
     result.update(
         times_s=times, median_s=median, min_s=min(times),
         triangles=counts.get("triangles in", 0), counts=counts,
-        stages_s={name: statistics.median(values) for name, values in stages.items()},
+        stages_s=run.stages,
         triangles_per_s=counts.get("triangles in", 0) / median,
         pixels_per_s=width * height * samples * samples / median,
         shaded_pixels_per_s=counts.get("pixels shaded", 0) / median,

@@ -15,9 +15,7 @@ loads the kernels), pixels per second and the time of each stage:
 Medians, because these machines are shared.
 """
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -25,26 +23,19 @@ sys.path.insert(0, str(ROOT))
 
 import renderer  # noqa: E402
 from renderer import images, pipeline  # noqa: E402
+from warm import warm_frames  # noqa: E402
 
 HERE = Path(__file__).resolve().parent / "scenes"
 
 
 def timed(path, frames, threads, overrides=(), label=None):
     scene = renderer.load_scene(path, overrides)
-    image = renderer.render(scene, threads=threads)
-    times, stages = [], {}
-    for _ in range(frames):
-        stats = pipeline.RenderStats()
-        start = time.perf_counter()
-        image = renderer.render(scene, threads=threads, stats=stats)
-        times.append(time.perf_counter() - start)
-        for name, seconds in stats.seconds.items():
-            stages.setdefault(name, []).append(seconds)
-    median = statistics.median(times)
+    run = warm_frames(scene, frames, threads)
     pixels = scene.image.width * scene.image.height
-    print(f"{label or Path(path).name:24s} {1000 * median:8.1f} ms  {pixels / median / 1e6:7.1f} Mpx/s   "
-          + ", ".join(f"{k} {1000 * statistics.median(v):.1f}" for k, v in stages.items()))
-    return median, image
+    print(f"{label or Path(path).name:24s} {1000 * run.median:8.1f} ms  "
+          f"{pixels / run.median / 1e6:7.1f} Mpx/s   "
+          + ", ".join(f"{k} {1000 * v:.1f}" for k, v in run.stages.items()))
+    return run.median, run.image
 
 
 def main():

@@ -4,7 +4,6 @@ scene -> geometry (transform, cull, clip) -> bands -> raster and shade -> resolv
 This module is orchestration in plain Python: one call per object to gather the scene's
 arrays, then one compiled call per stage over all triangles.
 """
-import math
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -16,7 +15,6 @@ from numba import njit
 from . import (geometry, lightmaps, procedural, shading, tangents, textures, transforms,
                variants)
 from .raster import bands, resolve, scanline
-from .tolerances import BAND_ROWS
 
 
 @dataclass
