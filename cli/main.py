@@ -136,6 +136,8 @@ from cli.stability import stability  # noqa: E402 (a command in its own module)
 main.add_command(stability)
 from cli.bench import bench  # noqa: E402
 main.add_command(bench)
+from cli.accuracy import accuracy  # noqa: E402
+main.add_command(accuracy)
 
 
 if __name__ == "__main__":
