@@ -817,8 +817,8 @@ def test_scene_errors(tmp_path, text, message):
      "objects[0].material.normal_map.procedural: not supported here: this map is an image; "
      "procedural textures stand in texture, specular_map, bump_map, diffuse and specular"),
     ("{shading: matcap, matcap: {procedural: noise}}",
-     "objects[0].material.matcap.procedural: not supported here: this map is an image; "
-     "procedural textures stand in texture, specular_map, bump_map, diffuse and specular"),
+     "objects[0].material.matcap.procedural: a matcap takes only an image: it is sampled "
+     "bilinear with clamping at the view-space normal"),
     ("{bump_map: {procedural: noise, strength: -1}}",
      "objects[0].material.bump_map.strength: must be >= 0, got -1"),
     ("{bump_map: {procedural: noise, strenght: 1}}",
