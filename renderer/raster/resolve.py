@@ -21,6 +21,14 @@ def resolve(colour, s):
 def resolve_rows(colour, s, out, j0, j1):
     """Resolve the output rows [j0, j1) of ``out`` (H, W, 3) uint8 from ``colour``."""
     w = out.shape[1]
+    if s == 1:  # one sample a pixel: no box filter, a flat loop the compiler vectorises
+        for j in range(j0, j1):
+            for i in range(w):
+                for c in range(3):
+                    v = np.float64(colour[j, i, c])
+                    v = min(max(v, 0.0), 1.0) if v == v else 0.0
+                    out[j, i, c] = np.uint8(np.floor(255.0 * v + 0.5))
+        return
     scale = 1.0 / (s * s)
     for j in range(j0, j1):
         for i in range(w):
