@@ -106,7 +106,7 @@ def test_a_scene_without_textures_has_no_texture_stage():
 
 
 def test_nearest_only_builds_no_mip_pyramid(tmp_path):
-    from renderer import pipeline, shading
+    from renderer import pipeline
 
     s = _textured(tmp_path, "nearest")
     v = variants.variant_for(s)
