@@ -63,10 +63,10 @@ def _outcode(c, g):
     return code
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, view_dir,
                       ortho, ambient, dirlights, ptlights, col_d, col_s, uv, obj, normal, wpos,
-                      tangent, size):
+                      tangent, lo, hi, out):
     """Per-vertex attributes that the rasteriser interpolates, in the variant's Layout.
 
     pos, nrm : (V, 3) float64 world positions and world normals
@@ -74,16 +74,18 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
     tangents : (V, 4) float64 world tangents and handedness (unused unless ``tangent``)
     opos     : (V, 3) float64 object-space positions (unused unless ``obj``)
     vert_mat : (V,) int32 material row of each vertex
-    col_d ... tangent : slot offsets of the Layout (-1 absent); size : slots per vertex
-    Returns (V, size) float64: a ``gouraud`` vertex gets its lit colour (D and S apart
-    when ``col_s`` is present, else D + S), a per-pixel vertex its unit normal, position
-    and tangent; every vertex its UVs and object-space position.
+    col_d ... tangent : slot offsets of the Layout (-1 absent)
+    Fills the rows [lo, hi) of ``out`` (V, Layout.size) float64: a ``gouraud`` vertex
+    gets its lit colour (D and S apart when ``col_s`` is present, else D + S), a
+    per-pixel vertex its unit normal, position and tangent; every vertex its UVs and
+    object-space position; slots a vertex does not use are zeros.
     """
-    nv = pos.shape[0]
-    out = np.zeros((nv, size))
+    size = out.shape[1]
     if size == 0:
-        return out
-    for i in range(nv):
+        return
+    for i in range(lo, hi):
+        for k in range(size):
+            out[i, k] = 0.0
         mat = materials[vert_mat[i]]
         mode = int(mat[MAT_MODE])
         if uv >= 0:
@@ -110,16 +112,6 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
             if tangent >= 0:
                 for k in range(4):
                     out[i, tangent + k] = tangents[i, k]
-    return out
-
-
-@njit(cache=True)
-def _ndc_area2(c0, c1, c2):
-    """Twice the signed area of a clip-space triangle after the divide (CCW > 0)."""
-    x0, y0 = c0[0] / c0[3], c0[1] / c0[3]
-    x1, y1 = c1[0] / c1[3], c1[1] / c1[3]
-    x2, y2 = c2[0] / c2[3], c2[1] / c2[3]
-    return (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
 
 
 @njit(cache=True)
@@ -147,73 +139,114 @@ def _face_colour(p0, p1, p2, mat, eye, view_dir, ortho, ambient, dirlights, ptli
                                ptlights)
 
 
+# Bits of a vertex code (see vertex_codes): the frustum outcode in the low byte, the
+# guard-band outcode in the next one.
+FRUSTUM_BITS = 0x3F
+GUARD_SHIFT = 8
+
+# Per-chunk counters of classify_faces, by index.
+CLS_FRUSTUM, CLS_DEGENERATE, CLS_BACKFACE, CLS_KEEP, CLS_CLIP = range(5)
+
+
+@njit(cache=True, nogil=True)
+def project_vertices(pos, mvp, lo, hi, clip):
+    """clip[lo:hi] = mvp times pos[lo:hi] (homogeneous, w = 1 in): one row at a time, so
+    equal input rows give bit-equal output rows (watertight seams)."""
+    for i in range(lo, hi):
+        x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
+        for r in range(4):
+            clip[i, r] = mvp[r, 0] * x + mvp[r, 1] * y + mvp[r, 2] * z + mvp[r, 3]
+
+
+@njit(cache=True, nogil=True)
+def project_and_code(pos, mvp, lo, hi, clip, codes, ndc):
+    """project_vertices then vertex_codes, one vertex at a time (one pass over memory)."""
+    for i in range(lo, hi):
+        x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
+        for r in range(4):
+            clip[i, r] = mvp[r, 0] * x + mvp[r, 1] * y + mvp[r, 2] * z + mvp[r, 3]
+    vertex_codes(clip, lo, hi, codes, ndc)
+
+
+@njit(cache=True, nogil=True)
+def vertex_codes(clip, lo, hi, codes, ndc):
+    """Per vertex, once (not once per face that uses it): the outcodes against the frustum
+    (bits 0-5) and the guard band (bits 8-13), and the NDC x, y of the vertices inside
+    the guard band (zeros elsewhere). A vertex with w <= 0 is marked outside near in
+    both, whatever rounding says, so no face divides by its w."""
+    for i in range(lo, hi):
+        c = clip[i]
+        code = _outcode(c, 1.0) | (_outcode(c, GUARD_BAND) << GUARD_SHIFT)
+        w = c[3]
+        if w > 0.0:
+            ndc[i, 0] = c[0] / w
+            ndc[i, 1] = c[1] / w
+        else:
+            code |= 1 | (1 << GUARD_SHIFT)
+            ndc[i, 0] = 0.0
+            ndc[i, 1] = 0.0
+        codes[i] = code
+
+
+@njit(cache=True, nogil=True)
+def classify_faces(faces, codes, ndc, cull, lo, hi, cls, counts):
+    """cls[f] for the faces [lo, hi): 0 culled, 1 drawn as is, 2 needs clipping; adds the
+    outcomes to counts (CLS_* indices). Each face only reads its vertices' codes."""
+    for f in range(lo, hi):
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        c0, c1, c2 = codes[i0], codes[i1], codes[i2]
+        cls[f] = 0
+        if (c0 & c1 & c2 & FRUSTUM_BITS) != 0:
+            counts[CLS_FRUSTUM] += 1
+            continue
+        if ((c0 | c1 | c2) >> GUARD_SHIFT) != 0:
+            cls[f] = 2
+            counts[CLS_CLIP] += 1
+            continue
+        x0, y0 = ndc[i0, 0], ndc[i0, 1]
+        area2 = ((ndc[i1, 0] - x0) * (ndc[i2, 1] - y0)
+                 - (ndc[i2, 0] - x0) * (ndc[i1, 1] - y0))
+        if area2 == 0.0:
+            counts[CLS_DEGENERATE] += 1
+        elif not _keep(area2, cull):
+            counts[CLS_BACKFACE] += 1
+        else:
+            cls[f] = 1
+            counts[CLS_KEEP] += 1
+
+
 @functools.lru_cache(maxsize=None)
-def clip_kernel(HAS_FLAT):
-    """``clip_and_cull`` compiled with HAS_FLAT (some material is ``flat``, so face
+def emit_kernel(HAS_FLAT):
+    """``emit_triangles`` compiled with HAS_FLAT (some material is ``flat``, so face
     lighting is compiled in) as a constant; see renderer/variants.py."""
 
-    def clip_and_cull(clip, attrs, faces, face_mat, order, pos, materials, cull,
-                      eye, view_dir, ortho, ambient, dirlights, ptlights):
-        """Cull and clip every face; returns the triangles that reach the rasteriser.
+    def emit_triangles(clip, attrs, faces, face_mat, order, cls, codes, n_keep, n_clip, pos,
+                       materials, cull, eye, view_dir, ortho, ambient, dirlights, ptlights,
+                       stats):
+        """Emit the classified faces in drawing order, clipping those with cls 2.
 
-        clip      : (V, 4) float64 clip-space vertices;  attrs : (V, A) float64 attributes
-        faces     : (F, 3) int32;  face_mat : (F,) int32;  order : (F,) int64 drawing order
-        pos       : (V, 3) float64 world positions (for flat shading)
-        cull      : CULL_NONE | CULL_BACK | CULL_FRONT (screen-space winding, CCW is front)
-
-        Returns tris (T, 3) int32 indexing the vertex list ``clip`` followed by ``new_clip``,
-        tri_colour (T, 6) float32 (the light D and S of flat triangles, the colour of unlit
-        ones in D), tri_mat (T,) int32,
-        new_clip (K, 4), new_attrs (K, A) and the STAT_* counters (8,) int64.
+        Returns tris (T, 3) int32 indexing the vertex list ``clip`` followed by
+        ``new_clip``, tri_colour (T, 6) float32 (the light D and S of flat triangles, the
+        colour of unlit ones in D), tri_mat (T,) int32, new_clip (K, 4) and new_attrs
+        (K, A); adds to the STAT_* counters ``stats``.
         """
         nf = faces.shape[0]
         nv = clip.shape[0]
         na = attrs.shape[1]
-        stats = np.zeros(8, np.int64)
-        stats[STAT_IN] = nf
-        # Pass 1: classify. 0 culled, 1 drawn as is, 2 needs clipping.
-        cls = np.zeros(nf, np.int8)
-        n_keep = 0
-        n_clip = 0
-        for f in range(nf):
-            i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-            f0 = _outcode(clip[i0], 1.0)
-            f1 = _outcode(clip[i1], 1.0)
-            f2 = _outcode(clip[i2], 1.0)
-            if (f0 & f1 & f2) != 0:
-                stats[STAT_FRUSTUM] += 1
-                continue
-            g0 = _outcode(clip[i0], GUARD_BAND)
-            g1 = _outcode(clip[i1], GUARD_BAND)
-            g2 = _outcode(clip[i2], GUARD_BAND)
-            if (g0 | g1 | g2) != 0:
-                cls[f] = 2
-                n_clip += 1
-                continue
-            area2 = _ndc_area2(clip[i0], clip[i1], clip[i2])
-            if area2 == 0.0:
-                stats[STAT_DEGENERATE] += 1
-            elif not _keep(area2, cull):
-                stats[STAT_BACKFACE] += 1
-            else:
-                cls[f] = 1
-                n_keep += 1
-        stats[STAT_CLIPPED] = n_clip
-
         cap = n_keep + n_clip * (_MAX_POLY - 2)
-        tris = np.zeros((cap, 3), np.int32)
-        tri_colour = np.zeros((cap, 6), np.float32)
-        tri_mat = np.zeros(cap, np.int32)
-        new_clip = np.zeros((n_clip * _MAX_POLY, 4))
-        new_attrs = np.zeros((n_clip * _MAX_POLY, na))
+        tris = np.empty((cap, 3), np.int32)
+        tri_colour = np.empty((cap, 6), np.float32)
+        tri_mat = np.empty(cap, np.int32)
+        new_clip = np.empty((n_clip * _MAX_POLY, 4))
+        new_attrs = np.empty((n_clip * _MAX_POLY, na))
         poly = np.zeros((_MAX_POLY, 4 + na))
         work = np.zeros((_MAX_POLY, 4 + na))
         nt = 0
         nk = 0
-        # Pass 2: emit in drawing order.
         for oi in range(nf):
             f = order[oi]
-            if cls[f] == 0:
+            kind = cls[f]
+            if kind == 0:
                 continue
             i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
             m = face_mat[f]
@@ -227,7 +260,7 @@ def clip_kernel(HAS_FLAT):
                 cr = materials[m, MAT_DIFFUSE]
                 cg = materials[m, MAT_DIFFUSE + 1]
                 cb = materials[m, MAT_DIFFUSE + 2]
-            if cls[f] == 1:
+            if kind == 1:
                 tris[nt, 0], tris[nt, 1], tris[nt, 2] = i0, i1, i2
                 tri_colour[nt, 0], tri_colour[nt, 1], tri_colour[nt, 2] = cr, cg, cb
                 tri_colour[nt, 3], tri_colour[nt, 4], tri_colour[nt, 5] = sr, sg, sb
@@ -239,8 +272,7 @@ def clip_kernel(HAS_FLAT):
             for c, vi in enumerate((i0, i1, i2)):
                 poly[c, :4] = clip[vi]
                 poly[c, 4:] = attrs[vi]
-            mask = (_outcode(clip[i0], GUARD_BAND) | _outcode(clip[i1], GUARD_BAND)
-                    | _outcode(clip[i2], GUARD_BAND))
+            mask = (codes[i0] | codes[i1] | codes[i2]) >> GUARD_SHIFT
             for k in range(6):
                 if n == 0:
                     break
@@ -296,13 +328,129 @@ def clip_kernel(HAS_FLAT):
                 tri_mat[nt] = m
                 nt += 1
                 stats[STAT_FROM_CLIP] += 1
-        stats[STAT_DRAWN] = nt
-        return tris[:nt], tri_colour[:nt], tri_mat[:nt], new_clip[:nk], new_attrs[:nk], stats
+        stats[STAT_DRAWN] += nt
+        return tris[:nt], tri_colour[:nt], tri_mat[:nt], new_clip[:nk], new_attrs[:nk]
 
     # A name per variant, so cached variants never share a symbol (see raster_kernel).
-    clip_and_cull.__name__ = clip_and_cull.__qualname__ = (
-        "clip_and_cull_flat" if HAS_FLAT else "clip_and_cull")
-    return njit(cache=True)(clip_and_cull)
+    emit_triangles.__name__ = emit_triangles.__qualname__ = (
+        "emit_triangles_flat" if HAS_FLAT else "emit_triangles")
+    return njit(cache=True, nogil=True)(emit_triangles)
+
+
+def chunks(n, parts):
+    """[lo, hi) ranges splitting range(n) into ``parts`` nearly equal pieces."""
+    parts = max(1, min(parts, n))
+    edges = [n * k // parts for k in range(parts + 1)]
+    return list(zip(edges[:-1], edges[1:]))
+
+
+#: Vertices per block of a fused per-vertex pass (run_blocks): the block's arrays stay in
+#: cache from one kernel to the next.
+BLOCK = 4096
+
+
+def run_blocks(pool, parts, n, work, block=BLOCK):
+    """run_chunks with each chunk walked in blocks of ``block`` rows."""
+    def chunk(lo, hi):
+        for start in range(lo, hi, block):
+            work(start, min(start + block, hi))
+    run_chunks(pool, parts, n, chunk)
+
+
+def run_chunks(pool, parts, n, work):
+    """work(lo, hi) over chunks of range(n): in ``pool``'s threads when given (the
+    kernels release the GIL), else in this thread. Each chunk writes only its own rows,
+    so the result does not depend on the number of chunks."""
+    pieces = chunks(n, parts if pool is not None else 1)
+    if pool is None or len(pieces) == 1:
+        for lo, hi in pieces:
+            work(lo, hi)
+        return
+    list(pool.map(lambda piece: work(*piece), pieces))
+
+
+def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye, view_dir,
+                  ortho, ambient, dirlights, ptlights, has_flat, pool=None, parts=1,
+                  codes=None, ndc=None):
+    """Cull and clip every face; returns the triangles that reach the rasteriser.
+
+    clip      : (V, 4) float64 clip-space vertices;  attrs : (V, A) float64 attributes
+    faces     : (F, 3) int32;  face_mat : (F,) int32;  order : (F,) int64 drawing order
+    pos       : (V, 3) float64 world positions (for flat shading)
+    cull      : CULL_NONE | CULL_BACK | CULL_FRONT (NDC winding, CCW is front)
+    pool, parts : threads for the per-vertex and per-face passes (see run_chunks)
+    codes, ndc  : the vertices' vertex_codes when already computed
+
+    Returns tris (T, 3) int32 indexing the vertex list ``clip`` followed by ``new_clip``,
+    tri_colour (T, 6) float32 (the light D and S of flat triangles, the colour of unlit
+    ones in D), tri_mat (T,) int32, new_clip (K, 4), new_attrs (K, A) and the STAT_*
+    counters (8,) int64.
+    """
+    nv, nf = clip.shape[0], faces.shape[0]
+    if codes is None:
+        codes = np.empty(nv, np.int32)
+        ndc = np.empty((nv, 2))
+        run_chunks(pool, parts, nv, lambda lo, hi: vertex_codes(clip, lo, hi, codes, ndc))
+    cls = np.empty(nf, np.int8)
+    pieces = chunks(nf, parts if pool is not None else 1)
+    counts = np.zeros((len(pieces), 5), np.int64)
+
+    def classify(k):
+        lo, hi = pieces[k]
+        classify_faces(faces, codes, ndc, cull, lo, hi, cls, counts[k])
+
+    if pool is None or len(pieces) <= 1:
+        for k in range(len(pieces)):
+            classify(k)
+    else:
+        list(pool.map(classify, range(len(pieces))))
+    total = counts.sum(axis=0)
+    stats = np.zeros(8, np.int64)
+    stats[STAT_IN] = nf
+    stats[STAT_FRUSTUM] = total[CLS_FRUSTUM]
+    stats[STAT_DEGENERATE] = total[CLS_DEGENERATE]
+    stats[STAT_BACKFACE] = total[CLS_BACKFACE]
+    stats[STAT_CLIPPED] = total[CLS_CLIP]
+    out = emit_kernel(bool(has_flat))(clip, attrs, faces, face_mat, order, cls, codes,
+                                      int(total[CLS_KEEP]), int(total[CLS_CLIP]), pos,
+                                      materials, cull, eye, view_dir, ortho, ambient,
+                                      dirlights, ptlights, stats)
+    return (*out, stats)
+
+
+@functools.lru_cache(maxsize=None)
+def clip_kernel(HAS_FLAT):
+    """``cull_and_clip`` with HAS_FLAT bound, in one thread: the whole geometry stage
+    after clip space for a list of faces (tests and tools call it this way)."""
+
+    def clip_and_cull(clip, attrs, faces, face_mat, order, pos, materials, cull, eye,
+                      view_dir, ortho, ambient, dirlights, ptlights):
+        return cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye,
+                             view_dir, ortho, ambient, dirlights, ptlights, HAS_FLAT)
+
+    return clip_and_cull
+
+
+@njit(cache=True, nogil=True)
+def screen_vertices(clip, attrs, width, height, perspective_correct, lo, hi, screen, sattrs):
+    """to_screen for the rows [lo, hi), into ``screen`` and ``sattrs`` (same formulas,
+    same rounding)."""
+    na = attrs.shape[1]
+    for i in range(lo, hi):
+        w = clip[i, 3]
+        if w > 0.0:
+            q = 1.0 / w
+            screen[i, 0] = (clip[i, 0] * q + 1.0) * 0.5 * width
+            screen[i, 1] = (1.0 - clip[i, 1] * q) * 0.5 * height
+            screen[i, 2] = clip[i, 2] * q
+            screen[i, 3] = q
+            for k in range(na):
+                sattrs[i, k] = attrs[i, k] * q if perspective_correct else attrs[i, k]
+        else:
+            for k in range(4):
+                screen[i, k] = 0.0
+            for k in range(na):
+                sattrs[i, k] = 0.0 if perspective_correct else attrs[i, k]
 
 
 def to_screen(clip, attrs, width, height, perspective_correct):

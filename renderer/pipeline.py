@@ -30,29 +30,43 @@ class RenderStats:
         return out
 
 
-@njit(cache=True)
-def transform_points(points, matrix, out_cols):
-    """points (V, 3) float64 times a (4, 4) matrix; returns (V, out_cols) float64.
+@njit(cache=True, nogil=True)
+def transform_rows(points, matrix, lo, hi, out):
+    """out[lo:hi] = the rows [lo, hi) of points (V, 3) times a (4, 4) matrix (w = 1 in),
+    the first out.shape[1] coordinates.
 
     A plain loop rather than a BLAS product, so that equal input rows give bit-equal
     output rows wherever they stand (watertight seams between duplicated vertices).
     """
-    n = points.shape[0]
-    out = np.empty((n, out_cols))
-    for i in range(n):
+    cols = out.shape[1]
+    for i in range(lo, hi):
         x, y, z = points[i, 0], points[i, 1], points[i, 2]
-        for r in range(out_cols):
+        for r in range(cols):
             out[i, r] = (matrix[r, 0] * x + matrix[r, 1] * y + matrix[r, 2] * z
                          + matrix[r, 3])
+
+
+def transform_points(points, matrix, out_cols, pool=None, parts=1):
+    """points (V, 3) float64 times a (4, 4) matrix; returns (V, out_cols) float64."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    out = np.empty((points.shape[0], out_cols))
+    geometry.run_chunks(pool, parts, points.shape[0],
+                        lambda lo, hi: transform_rows(points, matrix, lo, hi, out))
     return out
+
+
+def _cat(arrays):
+    """np.concatenate, without the copy when there is one array."""
+    return arrays[0] if len(arrays) == 1 else np.concatenate(arrays)
 
 
 def default_threads():
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
 
 
-def _gather(scene, need_tangent=False):
-    """Concatenate every object into world-space arrays.
+def _gather(scene, need_tangent=False, pool=None, parts=1):
+    """Concatenate every object into world-space arrays (transformed in ``pool``'s
+    threads when given).
 
     Returns pos (V, 3), nrm (V, 3), uvs (V, 2) (zeros for meshes without), tangents
     (V, 4) (world tangent and handedness, zeros unless ``need_tangent``), vert_mat (V,)
@@ -70,10 +84,9 @@ def _gather(scene, need_tangent=False):
         normal[:3, :3] = transforms.normal_matrix(model)
         positions = np.ascontiguousarray(mesh.positions, dtype=np.float64)
         nv = positions.shape[0]
-        pos.append(transform_points(positions, model, 3))
-        normals = transform_points(np.ascontiguousarray(mesh.normals, dtype=np.float64),
-                                   normal, 3)
-        mesh_faces = mesh.faces.astype(np.int32)
+        pos.append(transform_points(positions, model, 3, pool, parts))
+        normals = transform_points(mesh.normals, normal, 3, pool, parts)
+        mesh_faces = mesh.faces.astype(np.int32, copy=False)
         flip = -1.0 if obj.inside_out else 1.0
         if obj.inside_out:
             # Seen from inside: the inner side becomes the front, lit from within.
@@ -90,12 +103,11 @@ def _gather(scene, need_tangent=False):
             tangent[:, 3] = local[:, 3] * np.sign(np.linalg.det(model[:3, :3])) * flip
         tans.append(tangent)
         vmat.append(np.full(nv, index, np.int32))
-        faces.append(mesh_faces + offset)
+        faces.append(mesh_faces + offset if offset else mesh_faces)
         fmat.append(np.full(mesh.faces.shape[0], index, np.int32))
         offset += nv
-    return (np.concatenate(pos), np.concatenate(nrm), np.concatenate(uvs),
-            np.concatenate(tans), np.concatenate(vmat),
-            np.ascontiguousarray(np.concatenate(faces)), np.concatenate(fmat))
+    return (_cat(pos), _cat(nrm), _cat(uvs), _cat(tans), _cat(vmat),
+            np.ascontiguousarray(_cat(faces)), _cat(fmat))
 
 
 def _needs_tangents(material):
@@ -182,9 +194,7 @@ def render(scene, threads=None, stats=None):
     stats   : a RenderStats to fill, or None
     """
     t0 = time.perf_counter()
-    s = scene.render.samples
     width, height = scene.image.width, scene.image.height
-    bw, bh = width * s, height * s
     variant = variants.variant_for(scene)
     cam = scene.camera
     view = transforms.look_at(cam.eye, cam.target, cam.up)
@@ -196,18 +206,57 @@ def render(scene, threads=None, stats=None):
     ambient, dirlights, ptlights = shading.light_tables(scene.lights)
     materials = _material_table(scene)
 
-    pos, nrm, uvs, tans, vert_mat, faces, face_mat = _gather(scene, variant.need_tangent)
+    threads = max(1, threads or default_threads())
+    pool = ThreadPoolExecutor(threads) if threads > 1 else None
+    try:
+        image, counters, counts, seconds = _render(scene, variant, view, proj, eye, view_dir,
+                                                   ortho, ambient, dirlights, ptlights,
+                                                   materials, threads, pool, t0)
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    if stats is not None:
+        names = geometry.STAT_NAMES
+        stats.counts.update({names[k]: int(counters[k]) for k in range(len(names))})
+        stats.counts["fragments"] = int(counts[:, scanline.COUNT_FRAGMENTS].sum())
+        stats.counts["pixels shaded"] = int(counts[:, scanline.COUNT_SHADED].sum())
+        stats.seconds.update(seconds)
+    return image
+
+
+def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights, ptlights,
+            materials, threads, pool, t0):
+    """The stages of render: (image, geometry counters, raster counts, seconds)."""
+    s = scene.render.samples
+    width, height = scene.image.width, scene.image.height
+    bw, bh = width * s, height * s
+    pos, nrm, uvs, tans, vert_mat, faces, face_mat = _gather(scene, variant.need_tangent,
+                                                             pool, threads)
+    nv = pos.shape[0]
     # Object-space positions, where procedural textures are evaluated.
     opos = (np.concatenate([obj.mesh.positions for obj in scene.objects]).astype(np.float64)
-            if variant.procedural else np.zeros((pos.shape[0], 3)))
+            if variant.procedural else np.zeros((nv, 3)))
     view_rot = np.ascontiguousarray(view[:3, :3])
     pack, proc = _texture_pack(scene, materials, view_rot, ambient, dirlights)
-    clip = transform_points(pos, proj @ view, 4)
+    mvp = proj @ view
     lay = variant.layout()
-    attrs = geometry.vertex_attributes(pos, nrm, uvs, tans, opos, vert_mat, materials, eye,
-                                       view_dir, ortho, ambient, dirlights, ptlights,
-                                       lay.col_d, lay.col_s, lay.uv, lay.obj, lay.normal,
-                                       lay.pos, lay.tangent, lay.size)
+    bpersp = variant.perspective_correct
+    clip = np.empty((nv, 4))
+    attrs = np.empty((nv, lay.size))
+    codes = np.empty(nv, np.int32)
+    ndc = np.empty((nv, 2))
+    screen = np.empty((nv, 4))
+    sattrs = np.empty_like(attrs)
+
+    def vertices(lo, hi):   # every per-vertex pass, block by block
+        geometry.project_and_code(pos, mvp, lo, hi, clip, codes, ndc)
+        geometry.vertex_attributes(pos, nrm, uvs, tans, opos, vert_mat, materials, eye,
+                                   view_dir, ortho, ambient, dirlights, ptlights, lay.col_d,
+                                   lay.col_s, lay.uv, lay.obj, lay.normal, lay.pos,
+                                   lay.tangent, lo, hi, attrs)
+        geometry.screen_vertices(clip, attrs, bw, bh, bpersp, lo, hi, screen, sattrs)
+
+    geometry.run_blocks(pool, threads, nv, vertices)
     if variant.zbuffer:
         order = np.arange(faces.shape[0], dtype=np.int64)
     else:
@@ -215,13 +264,18 @@ def render(scene, threads=None, stats=None):
         centroid = pos[faces].mean(axis=1)
         eye_depth = -(centroid @ view[2, :3] + view[2, 3])
         order = np.argsort(-eye_depth, kind="stable").astype(np.int64)
-    tris, tri_colour, tri_mat, new_clip, new_attrs, counters = geometry.clip_kernel(variant.has_flat)(
+    tris, tri_colour, tri_mat, new_clip, new_attrs, counters = geometry.cull_and_clip(
         clip, attrs, faces, face_mat, order, pos, materials,
         geometry.CULL_MODES[scene.render.cull], eye, view_dir, ortho, ambient, dirlights,
-        ptlights)
-    screen, sattrs = geometry.to_screen(np.concatenate([clip, new_clip]),
-                                        np.concatenate([attrs, new_attrs]), bw, bh,
-                                        variant.perspective_correct)
+        ptlights, variant.has_flat, pool, threads, codes, ndc)
+    nk = new_clip.shape[0]
+    if nk:   # the vertices made by clipping go after the others
+        new_screen = np.empty((nk, 4))
+        new_sattrs = np.empty_like(new_attrs)
+        geometry.screen_vertices(new_clip, new_attrs, bw, bh, bpersp, 0, nk, new_screen,
+                                 new_sattrs)
+        screen = np.concatenate([screen, new_screen])
+        sattrs = np.concatenate([sattrs, new_sattrs])
     t1 = time.perf_counter()
 
     band_start, band_tris = bands.bin_triangles(screen, tris, bh)
@@ -232,36 +286,30 @@ def render(scene, threads=None, stats=None):
     t2 = time.perf_counter()
 
     n_bands = band_start.shape[0] - 1
-    threads = max(1, min(threads or default_threads(), n_bands))
-    counts = np.zeros((threads, 2), np.int64)
+    workers = max(1, min(threads, n_bands))
+    counts = np.zeros((workers, 2), np.int64)
     kernel = scanline.raster_kernel(variant)
 
     def draw(k):
-        own = np.arange(k, n_bands, threads, dtype=np.int64)
+        own = np.arange(k, n_bands, workers, dtype=np.int64)
         scanline.clear_bands(own, colour, depth, background, variant.zbuffer)
         kernel(own, band_start, band_tris, screen, sattrs, tris, tri_colour, tri_mat,
                materials, colour, depth, eye, view_dir, ortho, view_rot, ambient, dirlights,
                ptlights, *pack.arrays, proc, counts[k])
 
     def output(k):
-        rows = np.linspace(0, height, threads + 1).astype(np.int64)
+        rows = np.linspace(0, height, workers + 1).astype(np.int64)
         resolve.resolve_rows(colour, s, image, rows[k], rows[k + 1])
 
-    if threads == 1:
+    if pool is None or workers == 1:
         draw(0)
         t3 = time.perf_counter()
         output(0)
     else:
-        with ThreadPoolExecutor(threads) as pool:
-            list(pool.map(draw, range(threads)))
-            t3 = time.perf_counter()
-            list(pool.map(output, range(threads)))
+        list(pool.map(draw, range(workers)))
+        t3 = time.perf_counter()
+        list(pool.map(output, range(workers)))
     t4 = time.perf_counter()
-    if stats is not None:
-        names = geometry.STAT_NAMES
-        stats.counts.update({names[k]: int(counters[k]) for k in range(len(names))})
-        stats.counts["fragments"] = int(counts[:, scanline.COUNT_FRAGMENTS].sum())
-        stats.counts["pixels shaded"] = int(counts[:, scanline.COUNT_SHADED].sum())
-        stats.seconds.update({"geometry": t1 - t0, "setup": t2 - t1,
-                              "raster and shade": t3 - t2, "output": t4 - t3})
-    return image
+    seconds = {"geometry": t1 - t0, "setup": t2 - t1, "raster and shade": t3 - t2,
+               "output": t4 - t3}
+    return image, counters, counts, seconds
