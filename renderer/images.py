@@ -62,22 +62,38 @@ def _writable_formats():
         ``{".png": "PNG", ".jpg": "JPEG", ...}``.
     """
     Image.init()
-    probe = Image.new("RGB", (1, 1))
-    usable = {}
-    for fmt in Image.SAVE:
-        try:
-            with warnings.catch_warnings():  # e.g. "IM image format is deprecated"
-                warnings.simplefilter("ignore")
-                probe.save(io.BytesIO(), format=fmt, **SAVE_OPTIONS.get(fmt, {}))
-        except Exception:  # any failure means "cannot write RGB in this format"
-            usable[fmt] = False
-        else:
-            usable[fmt] = True
+    usable = {fmt: _probe(fmt) for fmt in Image.SAVE}
     return {
         ext.lower(): fmt
         for ext, fmt in Image.registered_extensions().items()
         if usable.get(fmt, False)
     }
+
+
+def _probe(fmt):
+    """Whether Pillow can save an RGB image in format ``fmt``."""
+    try:
+        with warnings.catch_warnings():  # e.g. "IM image format is deprecated"
+            warnings.simplefilter("ignore")
+            Image.new("RGB", (1, 1)).save(io.BytesIO(), format=fmt, **SAVE_OPTIONS.get(fmt, {}))
+    except Exception:  # any failure means "cannot write RGB in this format"
+        return False
+    return True
+
+
+@functools.lru_cache(maxsize=None)
+def _format_for(ext):
+    """The Pillow format that writes RGB to lower-case extension ``ext``, or None.
+
+    The same answer as ``_writable_formats().get(ext)``, found without loading every
+    Pillow plugin when the extension is one of the core formats (PNG, JPEG, BMP, GIF,
+    PPM), which ``Image.preinit`` registers: that saves about 0.1 s of start-up.
+    """
+    Image.preinit()
+    fmt = Image.EXTENSION.get(ext)
+    if fmt is None:
+        return _writable_formats().get(ext)
+    return fmt if fmt in Image.SAVE and _probe(fmt) else None
 
 
 def _known_extensions_text():
@@ -125,7 +141,7 @@ def check_output_path(path):
             f"{name}: no file extension to choose the image format by "
             f"(known: {_known_extensions_text()})"
         )
-    fmt = _writable_formats().get(ext.lower())
+    fmt = _format_for(ext.lower())
     if fmt is None:
         raise OutputError(
             f"{name}: unknown image format '{ext}' (known: {_known_extensions_text()})"

@@ -278,7 +278,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         sattrs = np.concatenate([sattrs, new_sattrs])
     t1 = time.perf_counter()
 
-    band_start, band_tris = bands.bin_triangles(screen, tris, bh)
+    band_start, band_tris = bands.bin_triangles(screen, tris, bh, pool, threads)
     colour = np.empty((bh, bw, 3), np.float32)   # cleared band by band in the threads
     depth = np.empty((bh, bw)) if variant.zbuffer else np.zeros((1, 1))
     background = np.asarray(scene.image.background, dtype=np.float64)

@@ -81,6 +81,15 @@ def test_formats_pillow_cannot_write_rgb_are_unknown(tmp_path, monkeypatch):
         check_output_path("x.xbm")
 
 
+def test_fast_format_lookup_agrees_with_the_full_probe():
+    # _format_for answers core formats without loading every plugin; it must give the
+    # same answer as probing them all, for every extension Pillow knows and some it does not.
+    full = images._writable_formats()
+    for ext in sorted(set(Image.registered_extensions()) | {".foo", ""}):
+        images._format_for.cache_clear()
+        assert images._format_for(ext.lower()) == full.get(ext.lower()), ext
+
+
 def test_folder_path_is_refused(tmp_path):
     (tmp_path / "d.png").mkdir()
     with pytest.raises(OutputError, match="is a folder"):

@@ -12,21 +12,44 @@ from numba import njit
 from ..tolerances import BAND_ROWS
 
 
-@njit(cache=True)
-def bin_triangles(screen, tris, height):
+def bin_triangles(screen, tris, height, pool=None, parts=1):
     """Band lists of the triangles, in drawing order.
 
     screen : (N, 4) float64 window-space vertices (y in column 1)
     tris   : (T, 3) int32
+    pool, parts : threads to share the work (a ThreadPoolExecutor and how many), or None
     Returns band_start (NB + 1,) int64 and band_tris (S,) int32, band b's triangles
-    being band_tris[band_start[b]:band_start[b + 1]].
+    being band_tris[band_start[b]:band_start[b + 1]]. The lists do not depend on the
+    number of threads: each thread fills whole bands, from every triangle in order.
     """
     nb = (height + BAND_ROWS - 1) // BAND_ROWS
     nt = tris.shape[0]
-    first = np.empty(nt, np.int64)
-    last = np.empty(nt, np.int64)
+    first = np.empty(nt, np.int32)
+    last = np.empty(nt, np.int32)
     counts = np.zeros(nb + 1, np.int64)
-    for t in range(nt):
+    parts = max(1, min(parts if pool is not None else 1, nb))
+    tri_cuts = [nt * k // parts for k in range(parts + 1)]
+    band_cuts = [nb * k // parts for k in range(parts + 1)]
+
+    def run(work):
+        if parts == 1:
+            work(0)
+        else:
+            list(pool.map(work, range(parts)))
+
+    run(lambda k: band_spans(screen, tris, height, tri_cuts[k], tri_cuts[k + 1], first, last))
+    run(lambda k: count_bands(first, last, band_cuts[k], band_cuts[k + 1], counts))
+    np.cumsum(counts, out=counts)
+    band_tris = np.empty(counts[nb], np.int32)
+    run(lambda k: fill_bands(first, last, band_cuts[k], band_cuts[k + 1], counts, band_tris))
+    return counts, band_tris
+
+
+@njit(cache=True, nogil=True)
+def band_spans(screen, tris, height, lo, hi, first, last):
+    """first[t], last[t]: the first and last band that the scanlines of triangle t reach
+    (last < first when it covers no scanline), for t in [lo, hi)."""
+    for t in range(lo, hi):
         y_min = min(screen[tris[t, 0], 1], screen[tris[t, 1], 1], screen[tris[t, 2], 1])
         y_max = max(screen[tris[t, 0], 1], screen[tris[t, 1], 1], screen[tris[t, 2], 1])
         r0 = max(int(math.ceil(y_min - 0.5)), 0)
@@ -34,17 +57,28 @@ def bin_triangles(screen, tris, height):
         if r0 >= r1:
             first[t] = 0
             last[t] = -1
-            continue
-        first[t] = r0 // BAND_ROWS
-        last[t] = (r1 - 1) // BAND_ROWS
-        for b in range(first[t], last[t] + 1):
+        else:
+            first[t] = r0 // BAND_ROWS
+            last[t] = (r1 - 1) // BAND_ROWS
+
+
+@njit(cache=True, nogil=True)
+def count_bands(first, last, b_lo, b_hi, counts):
+    """counts[b + 1] = the number of triangles reaching band b, for b in [b_lo, b_hi)."""
+    for t in range(first.shape[0]):
+        f, l = max(first[t], b_lo), min(last[t], b_hi - 1)
+        for b in range(f, l + 1):
             counts[b + 1] += 1
-    for b in range(nb):
-        counts[b + 1] += counts[b]
-    band_tris = np.empty(counts[nb], np.int32)
-    fill = counts[:nb].copy()
-    for t in range(nt):
-        for b in range(first[t], last[t] + 1):
-            band_tris[fill[b]] = t
-            fill[b] += 1
-    return counts, band_tris
+
+
+@njit(cache=True, nogil=True)
+def fill_bands(first, last, b_lo, b_hi, start, band_tris):
+    """Write the lists of the bands [b_lo, b_hi) at their offsets ``start``, in order."""
+    if b_hi <= b_lo:
+        return
+    fill = start[b_lo:b_hi].copy()
+    for t in range(first.shape[0]):
+        f, l = max(first[t], b_lo), min(last[t], b_hi - 1)
+        for b in range(f, l + 1):
+            band_tris[fill[b - b_lo]] = t
+            fill[b - b_lo] += 1
