@@ -66,6 +66,9 @@ KERNEL_SCENES = (("flat", HERE / "kernels_flat.yaml"),
 STARTUP_SCENE = EXAMPLES / "shading_modes.yaml"     # 640x480
 STARTUP_RUNS = 5
 RESOLUTIONS = ((640, 480), (1280, 720), (1920, 1080), (3840, 2160))
+#: The memory target's render: the heavy scene at 8K (one warm frame is enough for the peak).
+HUGE_SIZE = (7680, 4320)
+HUGE_SCENE = EXAMPLES / "heavy.yaml"
 RESOLUTION_SCENE = EXAMPLES / "heavy.yaml"
 # The many_small torus (1920x1080) with (segments, rings): 2 * segments * rings triangles.
 TRIANGLE_STEPS = ((32, 16), (100, 50), (316, 158), (1000, 500), (2000, 1000))
@@ -79,6 +82,7 @@ TARGETS = {
     "startup_warm": ("640x480 process, warm cache, under 1.0 s", lambda x: x < 1.0),
     "startup_cold": ("640x480 process, empty cache, under 20 s", lambda x: x < 20.0),
     "heavy_memory": ("heavy scene peak memory under 500 MB", lambda x: x < 500.0),
+    "huge_memory": ("7680x4320 render peak memory under 3 GB", lambda x: x < 3000.0),
 }
 
 MB = 1e6
@@ -356,6 +360,18 @@ def startup(scene=STARTUP_SCENE, runs=STARTUP_RUNS, progress=None):
     return result
 
 
+def huge(threads, progress=None):
+    """The heavy scene at HUGE_SIZE in a worker of its own, one warm frame, no OpenGL:
+    its peak memory is the 8K memory target's figure."""
+    width, height = HUGE_SIZE
+    if progress:
+        progress(f"memory: {HUGE_SCENE.name} at {width}x{height}")
+    result = run_worker(HUGE_SCENE, 1, threads, gl=False,
+                        overrides=(f"image.width={width}", f"image.height={height}"))
+    result.update(name=f"heavy {width}x{height}")
+    return result
+
+
 def fit_exponent(sizes, seconds):
     """The least-squares slope of log(seconds) against log(size): time ~ size^slope."""
     points = [(math.log(s), math.log(t)) for s, t in zip(sizes, seconds) if s > 0 and t > 0]
@@ -400,7 +416,7 @@ def _exponent(rows):
     return fit_exponent([r["size"] for r in ok], [r["median_s"] for r in ok])
 
 
-def targets(results, startup_result=None):
+def targets(results, startup_result=None, huge_result=None):
     """Each target: {key, text, value, unit, met} (value None where not measured)."""
     by_name = {r.get("name"): r for r in results if r.get("status") == "ok"}
 
@@ -417,6 +433,8 @@ def targets(results, startup_result=None):
         "startup_cold": ((startup_result or {}).get("cold_s"), "s"),
         "heavy_memory": ((by_name["heavy"]["peak_rss_mb"] if "heavy" in by_name else None),
                          "MB"),
+        "huge_memory": (((huge_result or {}).get("peak_rss_mb")
+                         if (huge_result or {}).get("status") == "ok" else None), "MB"),
     }
     out = []
     for key, (text, test) in TARGETS.items():

@@ -150,6 +150,14 @@ def kernel_lines(rows):
             + ["  " + line for line in _table(heads, table, left=2)])
 
 
+def huge_lines(r):
+    head = f"memory at 8K: {r.get('name', 'heavy')} ({r.get('path', '')})"
+    if r.get("status") != "ok":
+        return [head, f"  {r.get('status')}: {r.get('reason')}"]
+    return [head, f"  peak RSS {r['peak_rss_mb']:.0f} MB (before the scene: "
+                  f"{r['baseline_rss_mb']:.0f} MB), frame {1000 * r['median_s']:.0f} ms"]
+
+
 def startup_lines(s, targets):
     by_key = {t["key"]: t for t in targets}
     out = [f"start-up: time to first image, a whole `scanline render` process, {s['path']}"]
@@ -259,12 +267,20 @@ def bench(scenes, frames, threads, as_json, no_gl, quick, full):
                        f"cores" + (": other processes were running; these times are slower"
                                    "\nthan an idle machine's" if busy else ""))
 
+    # The 8K memory figure: with the benchmark scenes (not with chosen SCENEs or --quick).
+    huge = None
+    if not scenes and not quick:
+        huge = report["huge"] = suite.huge(threads, note)
+        if not as_json:
+            click.echo("")
+            for line in huge_lines(huge):
+                click.echo(line)
     startup = None
     if full:
         report["kernels"] = suite.kernels(frames, threads, note)
         startup = report["startup"] = suite.startup(progress=note)
         report["scaling"] = suite.scaling(frames, threads, note)
-    report["targets"] = suite.targets(results, startup)
+    report["targets"] = suite.targets(results, startup, huge)
 
     if as_json:
         click.echo(json.dumps(report, indent=2))

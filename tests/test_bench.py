@@ -76,3 +76,13 @@ def test_fitted_exponent():
     assert fit_exponent([1e3, 1e4, 1e5], [0.002, 0.02, 0.2]) == pytest.approx(1.0)
     assert fit_exponent([1, 4, 16], [1.0, 2.0, 4.0]) == pytest.approx(0.5)
     assert fit_exponent([10], [1.0]) is None
+
+
+def test_huge_memory_target_reads_the_8k_worker():
+    targets = load_suite().targets
+    by_key = lambda t: {x["key"]: x for x in t}["huge_memory"]
+
+    assert by_key(targets([], None, {"status": "ok", "peak_rss_mb": 935.0}))["met"] is True
+    assert by_key(targets([], None, {"status": "ok", "peak_rss_mb": 3100.0}))["met"] is False
+    assert by_key(targets([], None, {"status": "failed", "reason": "x"}))["value"] is None
+    assert by_key(targets([]))["value"] is None
