@@ -220,30 +220,23 @@ def emit_kernel(HAS_FLAT):
     """``emit_triangles`` compiled with HAS_FLAT (some material is ``flat``, so face
     lighting is compiled in) as a constant; see renderer/variants.py."""
 
-    def emit_triangles(clip, attrs, faces, face_mat, order, cls, codes, n_keep, n_clip, pos,
+    def emit_triangles(clip, attrs, faces, face_mat, order, cls, codes, lo, hi, pos,
                        materials, cull, eye, view_dir, ortho, ambient, dirlights, ptlights,
-                       stats):
-        """Emit the classified faces in drawing order, clipping those with cls 2.
-
-        Returns tris (T, 3) int32 indexing the vertex list ``clip`` followed by
-        ``new_clip``, tri_colour (T, 6) float32 (the light D and S of flat triangles, the
-        colour of unlit ones in D), tri_mat (T,) int32, new_clip (K, 4) and new_attrs
-        (K, A); adds to the STAT_* counters ``stats``.
+                       tris, tri_colour, tri_mat, new_clip, new_attrs, nt, nk, stats):
+        """Emit the classified faces order[lo:hi] in drawing order, clipping those with
+        cls 2: triangles from row ``nt`` of tris (T, 3) int32 (indexing the vertex list
+        ``clip`` followed by ``new_clip``), tri_colour (T, 6) float32 (the light D and S
+        of flat triangles, the colour of unlit ones in D) and tri_mat (T,) int32, the
+        vertices made by clipping from row ``nk`` of new_clip (K, 4) and new_attrs (K, A).
+        Adds to the STAT_* counters ``stats``; returns the rows written (triangles,
+        vertices).
         """
-        nf = faces.shape[0]
         nv = clip.shape[0]
         na = attrs.shape[1]
-        cap = n_keep + n_clip * (_MAX_POLY - 2)
-        tris = np.empty((cap, 3), np.int32)
-        tri_colour = np.empty((cap, 6), np.float32)
-        tri_mat = np.empty(cap, np.int32)
-        new_clip = np.empty((n_clip * _MAX_POLY, 4))
-        new_attrs = np.empty((n_clip * _MAX_POLY, na))
         poly = np.zeros((_MAX_POLY, 4 + na))
         work = np.zeros((_MAX_POLY, 4 + na))
-        nt = 0
-        nk = 0
-        for oi in range(nf):
+        t_first, k_first = nt, nk
+        for oi in range(lo, hi):
             f = order[oi]
             kind = cls[f]
             if kind == 0:
@@ -328,8 +321,8 @@ def emit_kernel(HAS_FLAT):
                 tri_mat[nt] = m
                 nt += 1
                 stats[STAT_FROM_CLIP] += 1
-        stats[STAT_DRAWN] += nt
-        return tris[:nt], tri_colour[:nt], tri_mat[:nt], new_clip[:nk], new_attrs[:nk]
+        stats[STAT_DRAWN] += nt - t_first
+        return nt - t_first, nk - k_first
 
     # A name per variant, so cached variants never share a symbol (see raster_kernel).
     emit_triangles.__name__ = emit_triangles.__qualname__ = (
@@ -395,27 +388,70 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     pieces = chunks(nf, parts if pool is not None else 1)
     counts = np.zeros((len(pieces), 5), np.int64)
 
-    def classify(k):
-        lo, hi = pieces[k]
-        classify_faces(faces, codes, ndc, cull, lo, hi, cls, counts[k])
+    def each_piece(work):
+        if pool is None or len(pieces) <= 1:
+            for k in range(len(pieces)):
+                work(k)
+        else:
+            list(pool.map(work, range(len(pieces))))
 
-    if pool is None or len(pieces) <= 1:
-        for k in range(len(pieces)):
-            classify(k)
-    else:
-        list(pool.map(classify, range(len(pieces))))
+    def classify(k):
+        classify_faces(faces, codes, ndc, cull, *pieces[k], cls, counts[k])
+
+    each_piece(classify)
     total = counts.sum(axis=0)
-    stats = np.zeros(8, np.int64)
-    stats[STAT_IN] = nf
-    stats[STAT_FRUSTUM] = total[CLS_FRUSTUM]
-    stats[STAT_DEGENERATE] = total[CLS_DEGENERATE]
-    stats[STAT_BACKFACE] = total[CLS_BACKFACE]
-    stats[STAT_CLIPPED] = total[CLS_CLIP]
-    out = emit_kernel(bool(has_flat))(clip, attrs, faces, face_mat, order, cls, codes,
-                                      int(total[CLS_KEEP]), int(total[CLS_CLIP]), pos,
-                                      materials, cull, eye, view_dir, ortho, ambient,
-                                      dirlights, ptlights, stats)
-    return (*out, stats)
+    stats = np.zeros((len(pieces), 8), np.int64)
+    stats[0, STAT_IN] = nf
+    stats[0, STAT_FRUSTUM] = total[CLS_FRUSTUM]
+    stats[0, STAT_DEGENERATE] = total[CLS_DEGENERATE]
+    stats[0, STAT_BACKFACE] = total[CLS_BACKFACE]
+    stats[0, STAT_CLIPPED] = total[CLS_CLIP]
+
+    # Emit in drawing order, a piece of ``order`` per thread: each piece writes from the
+    # row its predecessors can at most fill, then the pieces are closed up in order.
+    kinds = np.zeros((len(pieces), 3), np.int64)
+    each_piece(lambda k: count_kinds(order, cls, *pieces[k], kinds[k]))
+    t_cap = kinds[:, 1] + kinds[:, 2] * (_MAX_POLY - 2)
+    k_cap = kinds[:, 2] * _MAX_POLY
+    t_off = np.concatenate([[0], np.cumsum(t_cap)])
+    k_off = np.concatenate([[0], np.cumsum(k_cap)])
+    tris = np.empty((t_off[-1], 3), np.int32)
+    tri_colour = np.empty((t_off[-1], 6), np.float32)
+    tri_mat = np.empty(t_off[-1], np.int32)
+    new_clip = np.empty((k_off[-1], 4))
+    new_attrs = np.empty((k_off[-1], attrs.shape[1]))
+    written = np.zeros((len(pieces), 2), np.int64)
+    emit = emit_kernel(bool(has_flat))
+
+    def emit_piece(k):
+        written[k] = emit(clip, attrs, faces, face_mat, order, cls, codes, *pieces[k], pos,
+                          materials, cull, eye, view_dir, ortho, ambient, dirlights,
+                          ptlights, tris, tri_colour, tri_mat, new_clip, new_attrs,
+                          t_off[k], k_off[k], stats[k])
+
+    each_piece(emit_piece)
+    stats = stats.sum(axis=0)
+    if k_off[-1] == 0:   # nothing clipped: every piece filled exactly its rows
+        return tris, tri_colour, tri_mat, new_clip, new_attrs, stats
+    keep_t = np.concatenate([np.arange(t_off[k], t_off[k] + written[k, 0])
+                             for k in range(len(pieces))])
+    keep_k = np.concatenate([np.arange(k_off[k], k_off[k] + written[k, 1])
+                             for k in range(len(pieces))])
+    # A new vertex's index moves down by the unused rows of the pieces before it.
+    shift = np.zeros(new_clip.shape[0] + 1, np.int64)
+    shift[keep_k] = keep_k - np.arange(keep_k.shape[0])
+    tris = tris[keep_t]
+    made = tris >= nv
+    tris[made] -= shift[tris[made] - nv].astype(np.int32)
+    return (tris, tri_colour[keep_t], tri_mat[keep_t], new_clip[keep_k], new_attrs[keep_k],
+            stats)
+
+
+@njit(cache=True, nogil=True)
+def count_kinds(order, cls, lo, hi, out):
+    """out[c] = the number of faces order[lo:hi] with cls c (0, 1, 2)."""
+    for oi in range(lo, hi):
+        out[cls[order[oi]]] += 1
 
 
 @functools.lru_cache(maxsize=None)

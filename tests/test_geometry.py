@@ -360,3 +360,33 @@ def test_to_screen(perspective_correct):
     expect = attrs[ok] / w[:, None] if perspective_correct else attrs[ok]
     np.testing.assert_allclose(sattrs[ok], expect, rtol=1e-13)
     assert np.all(screen[~ok] == 0)
+
+
+# ------------------------------------------------------------------------ threads
+
+
+@pytest.mark.parametrize("parts", [2, 3, 7])
+@pytest.mark.parametrize("cull", [CULL_NONE, CULL_BACK])
+def test_threaded_cull_and_clip_equals_one_thread(parts, cull):
+    from concurrent.futures import ThreadPoolExecutor
+    rng = np.random.default_rng(parts * 10 + cull)
+    nv, nf = 300, 500
+    w = rng.uniform(-0.3, 3.0, nv)              # some vertices behind the eye
+    clip = np.c_[rng.uniform(-6, 6, (nv, 3)) * np.abs(w)[:, None], w]
+    clip[:40, :3] = rng.uniform(-0.5, 0.5, (40, 3)) * np.abs(w[:40, None])  # inside
+    faces = rng.integers(0, nv, (nf, 3)).astype(np.int32)
+    attrs = lin_attrs(clip)
+    order = rng.permutation(nf).astype(np.int64)
+    materials = np.zeros((2, shading.MAT_SIZE))
+    materials[:, shading.MAT_MODE] = [shading.UNLIT, shading.FLAT]
+    materials[:, shading.MAT_DIFFUSE:shading.MAT_DIFFUSE + 3] = [[0.5, 0.2, 0.1], [0.3, 0.6, 0.9]]
+    face_mat = rng.integers(0, 2, nf).astype(np.int32)
+    args = (clip, attrs, faces, face_mat, order, np.ascontiguousarray(clip[:, :3]), materials,
+            cull, np.zeros(3), np.array([0.0, 0.0, 1.0]), False, np.full(3, 0.1),
+            np.array([[0.0, 0.0, 1.0, 1.0, 1.0, 1.0]]), np.zeros((0, 9)), True)
+    one = geometry.cull_and_clip(*args)
+    assert one[5][STAT_CLIPPED] > 50 and one[5][STAT_DRAWN] > 50   # the case is exercised
+    with ThreadPoolExecutor(2) as pool:
+        many = geometry.cull_and_clip(*args, pool=pool, parts=parts)
+    for a, b in zip(one, many):
+        np.testing.assert_array_equal(a, b)
