@@ -203,3 +203,137 @@ def test_command_writes_table_csv_json_plot(tmp_path):
     assert (tmp_path / "a.png").stat().st_size > 0
     bad = CliRunner().invoke(main, ["accuracy", str(tmp_path / "missing.yaml")])
     assert bad.exit_code == 2 and "error:" in bad.output
+
+
+# ------------------------------------------------------------------ the textured plane
+
+
+def textured_scene(overrides=(), texture="textures/checker_npot.png", wrap="repeat",
+                   scale=(2.0, 2.0), filter="nearest", width=64, height=48, base_dir=None):
+    """One unlit plane with an image texture, tilted away from a perspective camera,
+    wholly inside the image (its edges cross pixels)."""
+    data = {
+        "image": {"width": width, "height": height, "background": [0.2, 0.3, 0.5]},
+        "camera": {"eye": [0, 1.2, 3], "target": [0, 0, -1], "fov": 55},
+        "objects": [{"primitive": {"type": "plane", "size": 3},
+                     "material": {"shading": "unlit", "diffuse": [1, 0.9, 0.8],
+                                  "texture": {"image": texture, "filter": filter,
+                                              "wrap": wrap, "scale": list(scale)}},
+                     "transform": {"rotate": [0, 25, 0], "translate": [0, 0, -1.5]}}],
+    }
+    return scene_from_dict(data, base_dir=base_dir or _scenes(), overrides=list(overrides))
+
+
+def test_constant_texture_is_the_flat_plane_coverage():
+    # A 1 x 1 texture is one colour everywhere: the ideal image is the untextured plane's
+    # exact coverage with that colour (two independent computations of the coverage).
+    textured = textured_scene(texture="textures/1x1.png", scale=(3.7, -1.3), wrap="mirror")
+    exact, label = acc.analytic_reference(textured)
+    assert label == acc.TEXTURED_LABEL
+    texel = np.asarray(Image.open(_scenes() / "textures/1x1.png").convert("RGB"),
+                       dtype=np.float32)[0, 0] / np.float32(255)
+    colour = [float(c) for c in np.float64(texel) * [1, 0.9, 0.8]]
+    flat = textured_scene(["objects[0].material.texture=null",
+                           f"objects[0].material.diffuse={json.dumps(colour)}"])
+    coverage, flat_label = acc.analytic_reference(flat)
+    assert flat_label == "analytic: plane coverage"
+    assert np.abs(exact - coverage).max() < 1e-9
+    cov = acc.integrate_textured_plane(textured)["coverage"]
+    assert ((cov > 0) & (cov < 1)).sum() > 50          # the edges cross pixels
+
+
+def test_fronto_parallel_texels_on_pixel_edges_are_exact(tmp_path):
+    # 6 x 6 texels, 4 x 4 pixels each, the plane's edges on pixel edges: every pixel is
+    # one texel (or background), and the renderer's nearest filter agrees to the level.
+    rng = np.random.default_rng(7)
+    texels = rng.integers(0, 256, (6, 6, 3), dtype=np.uint8)
+    Image.fromarray(texels, "RGB").save(tmp_path / "t.png")
+    data = {
+        "image": {"width": 32, "height": 32, "background": [0, 0.5, 1]},
+        "camera": {"projection": "orthographic", "eye": [0, 0, 5], "target": [0, 0, 0],
+                   "height": 2.0},
+        "objects": [{"primitive": {"type": "plane", "size": 1.5},
+                     "material": {"shading": "unlit", "diffuse": [1, 1, 1],
+                                  "texture": {"image": "t.png", "filter": "nearest"}},
+                     "transform": {"rotate": [90, 0, 0]}}],
+    }
+    scene = scene_from_dict(data, base_dir=tmp_path)
+    exact = acc.textured_plane_image(scene)
+    expected = np.tile(np.array([0, 0.5, 1.0]), (32, 32, 1))
+    # The file's first row is the top one, and the plane's v runs up the screen.
+    expected[4:28, 4:28] = np.repeat(np.repeat(texels / 255.0, 4, axis=0), 4, axis=1)
+    assert np.abs(exact - expected).max() < 1e-6       # texels are float32 values / 255
+    assert np.array_equal(images.to_uint8(exact), images.to_uint8(expected))
+    assert np.array_equal(render(scene), images.to_uint8(expected))
+    # Texels of a quarter the size (scale 2, repeat): still whole pixels, two per texel.
+    scene = scene_from_dict(data, base_dir=tmp_path, overrides=[
+        'objects[0].material.texture={"image": "t.png", "filter": "nearest", "scale": [2, 2]}'])
+    half = np.repeat(np.repeat(np.tile(texels / 255.0, (2, 2, 1)), 2, axis=0), 2, axis=1)
+    assert np.abs(acc.textured_plane_image(scene)[4:28, 4:28] - half).max() < 1e-6
+
+
+@pytest.mark.parametrize("wrap, scale", [("repeat", (2.0, 2.0)), ("mirror", (2.3, -1.7)),
+                                         ("clamp", (1.6, 1.3))])
+def test_texel_cells_tile_each_pixel(wrap, scale):
+    # The pieces of a pixel in the texel cells add up to its coverage, and the coverage
+    # to the plane's area on screen (the plane is wholly inside the image).
+    scene = textured_scene(texture="textures/grid_uv.png", wrap=wrap, scale=scale)
+    out = acc.integrate_textured_plane(scene)
+    assert np.abs(out["cells"] - out["coverage"]).max() < 1e-9
+    outline = acc._textured_plane(scene)["outline"]
+    assert out["coverage"].sum() == pytest.approx(acc.polygon_area(outline), rel=1e-12)
+    assert out["pieces"] > 64 * 48                     # many pixels cut by texel edges
+
+
+def test_textured_integral_against_point_sampling_converges():
+    # Brute force: n x n points per pixel, each the texel under it. Its error against the
+    # exact integral falls as n doubles, and so does the difference of n and 2n points.
+    scene = textured_scene(texture="textures/checker.png", scale=(3, 3))
+    exact = acc.textured_plane_image(scene)
+    sampled = {n: acc.textured_plane_sampled(scene, n) for n in (4, 8, 16, 32)}
+    err = {n: np.sqrt(np.mean((img - exact) ** 2)) for n, img in sampled.items()}
+    step = {n: np.sqrt(np.mean((sampled[2 * n] - sampled[n]) ** 2)) for n in (4, 8, 16)}
+    assert err[32] < err[16] < err[8] < err[4]
+    assert step[16] < step[8] < step[4]
+    assert err[32] < 0.25 * err[8] and err[32] * 255 < 0.25    # well under a level
+    assert np.abs(sampled[32] - exact).max() < 0.02
+
+
+def test_renderer_converges_to_the_textured_plane():
+    exact = images.to_uint8(acc.textured_plane_image(textured_scene()))
+    # Nearest reads the ideal's own signal: supersampling converges to it.
+    near = [acc.errors(exact, render(textured_scene([f"render.samples={s}"])))[0]
+            for s in (1, 2, 4, 8)]
+    assert near[0] > near[1] > near[2] > near[3] and near[3] < 0.2 * near[0]
+    # Trilinear blurs the magnified texel edges (bilinear at level 0), so it converges
+    # to a little above zero, but it falls with the samples too.
+    tri = [acc.errors(exact, render(textured_scene([f"render.samples={s}"],
+                                                   filter="trilinear")))[0]
+           for s in (1, 2, 4, 8)]
+    assert tri[0] > tri[1] > tri[2] > tri[3]
+
+
+def test_measure_uses_the_textured_plane_reference():
+    rows = acc.measure("plane", lambda o: textured_scene(o, width=48, height=32), frames=1,
+                       reference_samples=2)
+    assert rows[0].knob == "reference" and rows[0].reference == acc.TEXTURED_LABEL
+    assert {r.setting for r in rows if r.knob == "filter"} == set(acc.FILTERS)
+    assert all(r.reference == acc.TEXTURED_LABEL for r in rows)
+    assert all(r.rmse > 0 for r in rows if r.measured)
+
+
+def test_textured_plane_only_where_it_applies():
+    assert acc.textured_plane_image(textured_scene()) is not None
+    lit = textured_scene(["lights=[{type: directional, direction: [0, -1, 0]}]",
+                          "objects[0].material.shading=phong"])
+    assert acc.textured_plane_image(lit) is None
+    procedural = textured_scene(["objects[0].material.texture={procedural: checker}"])
+    assert acc.textured_plane_image(procedural) is None
+    behind = textured_scene(["camera.eye=[0, 0.5, -1.5]", "camera.target=[0, 0, -5]"])
+    assert acc.textured_plane_image(behind) is None    # crosses the near plane
+    assert acc.textured_plane_image(scene_from_dict(TINY, base_dir=_scenes())) is None
+    # Too much work for the exact integral: None, and the supersampled reference stands.
+    assert acc.textured_plane_image(textured_scene(), max_pieces=10) is None
+    # Back-facing and culled: the background alone.
+    below = textured_scene(["objects[0].transform.rotate=[180, 25, 0]"])
+    assert np.allclose(acc.textured_plane_image(below), [0.2, 0.3, 0.5])
