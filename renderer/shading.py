@@ -85,7 +85,7 @@ def light_tables(lights):
             np.array(points, dtype=np.float64).reshape(-1, 9))
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, error_model="numpy")
 def normalize3(x, y, z):
     """(x, y, z) scaled to unit length; a vector shorter than MIN_NORMAL_LENGTH gives 0."""
     n = math.sqrt(x * x + y * y + z * z)
@@ -95,7 +95,7 @@ def normalize3(x, y, z):
     return x * inv, y * inv, z * inv
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular):
     """Diffuse factor max(N.L, 0) and specular factor max(R.V, 0)^shininess of one light."""
     ndl = nx * lx + ny * ly + nz * lz
@@ -107,11 +107,14 @@ def _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular):
         ry = 2.0 * ndl * ny - ly
         rz = 2.0 * ndl * nz - lz
         rdv = rx * vx + ry * vy + rz * vz
-        spec = max(rdv, 0.0) ** shininess
+        if rdv <= 0.0:  # max(rdv, 0)^shininess without the pow: 0, or 0^0 = 1
+            spec = 1.0 if shininess == 0.0 else 0.0
+        else:  # NaN too, as before
+            spec = max(rdv, 0.0) ** shininess
     return ndl, spec
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, error_model="numpy")
 def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights):
     """The diffuse-plus-ambient light D and specular light S at one surface point.
 
@@ -139,28 +142,31 @@ def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptl
         sg += cg * ksg * s
         sb += cb * ksb * s
     for k in range(ptlights.shape[0]):
-        ex = ptlights[k, 0] - px
-        ey = ptlights[k, 1] - py
-        ez = ptlights[k, 2] - pz
+        # Every column is read before the branch: an array read on one path only costs
+        # its reference count, two atomic updates a pixel, shared by all the threads.
+        qx, qy, qz = ptlights[k, 0], ptlights[k, 1], ptlights[k, 2]
+        cr, cg, cb = ptlights[k, 3], ptlights[k, 4], ptlights[k, 5]
+        ac, al, aq = ptlights[k, 6], ptlights[k, 7], ptlights[k, 8]
+        ex = qx - px
+        ey = qy - py
+        ez = qz - pz
         dist = math.sqrt(ex * ex + ey * ey + ez * ez)
-        size = max(abs(px), abs(py), abs(pz), abs(ptlights[k, 0]), abs(ptlights[k, 1]),
-                   abs(ptlights[k, 2]), 1.0)
-        if not dist > LIGHT_AT_SURFACE * size:
-            continue  # the light at the surface point: no direction, no light
-        lx, ly, lz = ex / dist, ey / dist, ez / dist
-        d, s = _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular)
-        att = 1.0 / (ptlights[k, 6] + ptlights[k, 7] * dist + ptlights[k, 8] * dist * dist)
-        cr, cg, cb = ptlights[k, 3] * att, ptlights[k, 4] * att, ptlights[k, 5] * att
-        dr += cr * kdr * d
-        dg += cg * kdg * d
-        db += cb * kdb * d
-        sr += cr * ksr * s
-        sg += cg * ksg * s
-        sb += cb * ksb * s
+        size = max(abs(px), abs(py), abs(pz), abs(qx), abs(qy), abs(qz), 1.0)
+        if dist > LIGHT_AT_SURFACE * size:  # else the light is at the surface point:
+            lx, ly, lz = ex / dist, ey / dist, ez / dist  # no direction, no light
+            d, s = _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular)
+            att = 1.0 / (ac + al * dist + aq * dist * dist)
+            cr, cg, cb = cr * att, cg * att, cb * att
+            dr += cr * kdr * d
+            dg += cg * kdg * d
+            db += cb * kdb * d
+            sr += cr * ksr * s
+            sg += cg * ksg * s
+            sb += cb * ksb * s
     return dr, dg, db, sr, sg, sb
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, error_model="numpy")
 def view_vector(px, py, pz, eye, view_dir, ortho):
     """Unit vector toward the eye: constant ``view_dir`` for orthographic cameras."""
     if ortho:
