@@ -488,7 +488,27 @@ def _linear_axis(x, n, mode):
     x = _reduce(x, n, mode)
     f = math.floor(x)
     i = np.int64(f)
-    return wrap_index(i, n, mode), wrap_index(i + 1, n, mode), x - f
+    i0, i1 = _wrap_pair(i, n, mode)
+    return i0, i1, x - f
+
+
+@njit(cache=True, forceinline=True)
+def _wrap_pair(i, n, mode):
+    """(wrap_index(i, n, mode), wrap_index(i + 1, n, mode)), without the integer
+    divisions where they can be spared: a repeated coordinate (a scaled texture) is
+    outside [0, n) almost always, and two 64-bit divisions a tap cost more than the rest
+    of a bilinear sample. Repeat: i mod n is i & (n - 1) when n is a power of two (two's
+    complement gives the floored remainder for negative i too), and (i + 1) mod n
+    follows from i mod n with no second division."""
+    if 0 <= i and i + 1 < n:
+        return i, i + 1
+    if mode == WRAP_REPEAT and n > 0:
+        if n & (n - 1) == 0:
+            m = n - 1
+            return i & m, (i + 1) & m
+        r = wrap_index(i, n, mode)
+        return r, (r + 1 if r + 1 < n else 0)
+    return wrap_index(i, n, mode), wrap_index(i + 1, n, mode)
 
 
 @njit(cache=True, forceinline=True)

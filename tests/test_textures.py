@@ -223,6 +223,17 @@ def test_wrap_index_is_in_range_and_has_its_period(i, n):
     assert tx.wrap_index(i, n, CLAMP) == min(max(i, 0), n - 1)
 
 
+@given(st.integers(-10**12, 10**12),
+       st.one_of(st.integers(1, 50), st.sampled_from([1, 2, 4, 64, 256, 1024, 2**20])))
+def test_wrap_pair_is_wrap_index_of_i_and_i_plus_1(i, n):
+    """The bilinear taps' shortcut (a mask for powers of two, one division otherwise)
+    selects the texels wrap_index does."""
+    for mode in (REPEAT, CLAMP, MIRROR):
+        for k in (i, -1, 0, n - 2, n - 1, n, -n, i * n):
+            assert tx._wrap_pair(k, n, mode) == (tx.wrap_index(k, n, mode),
+                                                tx.wrap_index(k + 1, n, mode)), (k, n, mode)
+
+
 # --------------------------------------------------------------------------- addressing
 
 
