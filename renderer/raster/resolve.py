@@ -21,13 +21,20 @@ def resolve(colour, s):
 def resolve_rows(colour, s, out, j0, j1):
     """Resolve the output rows [j0, j1) of ``out`` (H, W, 3) uint8 from ``colour``."""
     w = out.shape[1]
-    if s == 1:  # one sample a pixel: no box filter, a flat loop the compiler vectorises
-        for j in range(j0, j1):
-            for i in range(w):
-                for c in range(3):
-                    v = np.float64(colour[j, i, c])
-                    v = min(max(v, 0.0), 1.0) if v == v else 0.0
-                    out[j, i, c] = np.uint8(np.floor(255.0 * v + 0.5))
+    if s == 1:
+        # One sample a pixel: no box filter. The rows are one contiguous run of floats in
+        # both arrays; read as flat vectors, the loop has no index arithmetic and no
+        # negative-index checks, and LLVM vectorises it (NaN -> 0 and the clamp are
+        # selects). 255 c + 0.5 is exact in float64 for a float32 c, so the rounding is
+        # that of the rule.
+        flat_in = colour.reshape(-1)
+        flat_out = out.reshape(-1)
+        lo = np.uint64(j0 * w * 3)
+        n = np.uint64(max(j1 - j0, 0) * w * 3)
+        for k in range(n):
+            v = np.float64(flat_in[lo + k])
+            v = min(max(v, 0.0), 1.0) if v == v else 0.0
+            flat_out[lo + k] = np.uint8(np.floor(255.0 * v + 0.5))
         return
     scale = 1.0 / (s * s)
     for j in range(j0, j1):
