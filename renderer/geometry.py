@@ -83,10 +83,16 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
     size = out.shape[1]
     if size == 0:
         return
+    # One row view per run of vertices with one material, not one per vertex: a view
+    # updates the table's reference count, which the threads would contend for.
+    last = vert_mat[lo] if hi > lo else 0
+    mat = materials[last]
     for i in range(lo, hi):
         for k in range(size):
             out[i, k] = 0.0
-        mat = materials[vert_mat[i]]
+        if vert_mat[i] != last:
+            last = vert_mat[i]
+            mat = materials[last]
         mode = int(mat[MAT_MODE])
         if uv >= 0:
             out[i, uv] = uvs[i, 0]
@@ -171,16 +177,24 @@ def project_and_code(pos, mvp, lo, hi, clip, codes, ndc):
 @njit(cache=True, nogil=True)
 def vertex_codes(clip, lo, hi, codes, ndc):
     """Per vertex, once (not once per face that uses it): the outcodes against the frustum
-    (bits 0-5) and the guard band (bits 8-13), and the NDC x, y of the vertices inside
-    the guard band (zeros elsewhere). A vertex with w <= 0 is marked outside near in
-    both, whatever rounding says, so no face divides by its w."""
+    (bits 0-5) and the guard band (bits 8-13), as _outcode gives them, and the NDC x, y
+    of the vertices in front of the eye (zeros elsewhere). A vertex with w <= 0 is marked
+    outside near in both, whatever rounding says, so no face divides by its w. Scalars
+    only: a row view would update the shared array's reference count, which threads
+    contend for."""
+    g = GUARD_BAND
     for i in range(lo, hi):
-        c = clip[i]
-        code = _outcode(c, 1.0) | (_outcode(c, GUARD_BAND) << GUARD_SHIFT)
-        w = c[3]
+        x, y, z, w = clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3]
+        near = 1 if z + w < 0.0 else 0
+        far = 2 if w - z < 0.0 else 0
+        code = (near | far | (4 if x + w < 0.0 else 0) | (8 if w - x < 0.0 else 0)
+                | (16 if y + w < 0.0 else 0) | (32 if w - y < 0.0 else 0))
+        guard = (near | far | (4 if x + g * w < 0.0 else 0) | (8 if g * w - x < 0.0 else 0)
+                 | (16 if y + g * w < 0.0 else 0) | (32 if g * w - y < 0.0 else 0))
+        code |= guard << GUARD_SHIFT
         if w > 0.0:
-            ndc[i, 0] = c[0] / w
-            ndc[i, 1] = c[1] / w
+            ndc[i, 0] = x / w
+            ndc[i, 1] = y / w
         else:
             code |= 1 | (1 << GUARD_SHIFT)
             ndc[i, 0] = 0.0

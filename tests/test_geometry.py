@@ -390,3 +390,22 @@ def test_threaded_cull_and_clip_equals_one_thread(parts, cull):
         many = geometry.cull_and_clip(*args, pool=pool, parts=parts)
     for a, b in zip(one, many):
         np.testing.assert_array_equal(a, b)
+
+
+def test_vertex_codes_are_the_outcodes():
+    rng = np.random.default_rng(3)
+    w = rng.uniform(-1, 3, 2000)
+    clip = np.c_[rng.uniform(-6, 6, (2000, 3)) * np.abs(w)[:, None], w]
+    clip[:20, 3] = 0.0
+    clip[20:40, 0] = G * clip[20:40, 3]                 # exactly on a guard plane
+    clip[40:60, 2] = -clip[40:60, 3]                    # exactly on near
+    codes, ndc = np.empty(2000, np.int32), np.empty((2000, 2))
+    geometry.vertex_codes(clip, 0, 2000, codes, ndc)
+    for i in range(2000):
+        want = geometry._outcode(clip[i], 1.0) | (geometry._outcode(clip[i], G) << 8)
+        if clip[i, 3] <= 0:
+            want |= 1 | (1 << 8)
+        assert codes[i] == want, i
+    front = clip[:, 3] > 0
+    np.testing.assert_array_equal(ndc[front], clip[front, :2] / clip[front, 3:])
+    assert np.all(ndc[~front] == 0)
