@@ -389,8 +389,6 @@ def sphere_image(scene, subsamples=1):
 #: Pixel-cell pieces beyond which the textured plane gives up (returns None, and the
 #: supersampled reference stands): a detailed texture minified to the horizon.
 TEXTURED_MAX_PIECES = 4_000_000
-#: Decimals the textured plane's exact image is rounded to (its float64 noise is ~1e-13).
-ROUND_DIGITS = 10
 #: Pieces clipped per numpy batch (a few hundred bytes of temporaries a piece).
 _PIECE_BATCH = 1 << 17
 
@@ -727,9 +725,7 @@ def integrate_textured_plane(scene, max_pieces=TEXTURED_MAX_PIECES):
             for ch in range(3):
                 total[:, ch] += np.bincount(pixel, area * colour[:, ch], minlength=len(index))
     img = np.broadcast_to(bg, (height * width, 3)).copy()
-    # Rounded to 1e-10: float64 noise (1e-13) must not move a value that is exactly
-    # halfway between two 8-bit levels (a background of 0.5) to the level below.
-    img[index] = np.round(bg * (1.0 - coverage[:, None]) + total, ROUND_DIGITS)
+    img[index] = bg * (1.0 - coverage[:, None]) + total
 
     def plane(values):
         out = np.zeros(height * width)
@@ -779,6 +775,16 @@ def textured_plane_sampled(scene, points):
     return out / (points * points)
 
 
+def reference_pixels(exact):
+    """An analytic float image as 8-bit pixels, the way the renderer makes its own:
+    through its float32 colour buffer, then ``images.to_uint8``. Only ties move: a value
+    exactly halfway between two levels (a background of 0.7 is 178.5 of 255) rounds the
+    renderer's way (down, 0.7 being 0.69999999 in float32) rather than up, and float64
+    noise of 1e-16 just under a tie no longer pushes it down. Either would charge every
+    setting a level over the whole background that no setting can remove."""
+    return images.to_uint8(np.asarray(exact, dtype=np.float32))
+
+
 def analytic_reference(scene):
     """(float image (H, W, 3) in 0..1, description), or None when no analytic answer."""
     plane = _analytic_plane(scene)
@@ -809,7 +815,7 @@ def measure(name, make_scene, frames=3, reference_samples=8, threads=None, log=N
     exact = analytic_reference(base)
     if exact is not None:   # the supersampled reference is measured too: time it
         ref_time, ref_image = timed(make_scene(ref_over), frames, threads)
-        reference, label = images.to_uint8(exact[0]), exact[1]
+        reference, label = reference_pixels(exact[0]), exact[1]
         rows.append(Row(name, "reference", f"samples {reference_samples}", 1000 * ref_time,
                         *errors(reference, ref_image), reference=label, overrides=ref_over))
     else:

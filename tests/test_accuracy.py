@@ -263,7 +263,7 @@ def test_fronto_parallel_texels_on_pixel_edges_are_exact(tmp_path):
     # The file's first row is the top one, and the plane's v runs up the screen.
     expected[4:28, 4:28] = np.repeat(np.repeat(texels / 255.0, 4, axis=0), 4, axis=1)
     assert np.abs(exact - expected).max() < 1e-6       # texels are float32 values / 255
-    assert np.array_equal(images.to_uint8(exact), images.to_uint8(expected))
+    assert np.array_equal(acc.reference_pixels(exact), images.to_uint8(expected))
     assert np.array_equal(render(scene), images.to_uint8(expected))
     # Texels of a quarter the size (scale 2, repeat): still whole pixels, two per texel.
     scene = scene_from_dict(data, base_dir=tmp_path, overrides=[
@@ -300,7 +300,7 @@ def test_textured_integral_against_point_sampling_converges():
 
 
 def test_renderer_converges_to_the_textured_plane():
-    exact = images.to_uint8(acc.textured_plane_image(textured_scene()))
+    exact = acc.reference_pixels(acc.textured_plane_image(textured_scene()))
     # Nearest reads the ideal's own signal: supersampling converges to it.
     near = [acc.errors(exact, render(textured_scene([f"render.samples={s}"])))[0]
             for s in (1, 2, 4, 8)]
