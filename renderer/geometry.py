@@ -54,6 +54,24 @@ def _plane_distance(c, k, g):
     return g * w - y
 
 
+@njit(cache=True, forceinline=True)
+def _row_distance(poly, a, k):
+    """_plane_distance of the clip-space vertex in row a of poly, against the guard band."""
+    x, y, z, w = poly[a, 0], poly[a, 1], poly[a, 2], poly[a, 3]
+    g = GUARD_BAND
+    if k == 0:
+        return z + w
+    if k == 1:
+        return w - z
+    if k == 2:
+        return x + g * w
+    if k == 3:
+        return g * w - x
+    if k == 4:
+        return y + g * w
+    return g * w - y
+
+
 @njit(cache=True)
 def _outcode(c, g):
     code = 0
@@ -275,36 +293,42 @@ def emit_kernel(HAS_FLAT):
                 nt += 1
                 continue
             # Sutherland-Hodgman against the planes that some vertex is outside of.
+            # Element loops, no array expressions: they would allocate per vertex (and
+            # take seconds to compile, with their shape-mismatch messages).
             n = 3
-            for c, vi in enumerate((i0, i1, i2)):
-                poly[c, :4] = clip[vi]
-                poly[c, 4:] = attrs[vi]
+            for c in range(3):
+                vi = i0 if c == 0 else (i1 if c == 1 else i2)
+                for e in range(4):
+                    poly[c, e] = clip[vi, e]
+                for e in range(na):
+                    poly[c, 4 + e] = attrs[vi, e]
             mask = (codes[i0] | codes[i1] | codes[i2]) >> GUARD_SHIFT
             for k in range(6):
                 if n == 0:
                     break
                 if (mask >> k) & 1 == 0:
                     continue
-                g = GUARD_BAND
                 nn = 0
                 for a in range(n):
                     b = a + 1 if a + 1 < n else 0
-                    da = _plane_distance(poly[a], k, g)
-                    db = _plane_distance(poly[b], k, g)
+                    da = _row_distance(poly, a, k)
+                    db = _row_distance(poly, b, k)
                     if da >= 0.0:
-                        work[nn] = poly[a]
+                        for e in range(4 + na):
+                            work[nn, e] = poly[a, e]
                         nn += 1
                     if (da >= 0.0) != (db >= 0.0):
                         # From the inside vertex toward the outside one, whatever the order.
-                        if da >= 0.0:
-                            t = da / (da - db)
-                            work[nn] = poly[a] + t * (poly[b] - poly[a])
-                        else:
-                            t = db / (db - da)
-                            work[nn] = poly[b] + t * (poly[a] - poly[b])
+                        p_in, p_out = (a, b) if da >= 0.0 else (b, a)
+                        d_in, d_out = (da, db) if da >= 0.0 else (db, da)
+                        t = d_in / (d_in - d_out)
+                        for e in range(4 + na):
+                            work[nn, e] = poly[p_in, e] + t * (poly[p_out, e] - poly[p_in, e])
                         nn += 1
                 n = nn
-                poly[:n] = work[:n]
+                for a in range(n):
+                    for e in range(4 + na):
+                        poly[a, e] = work[a, e]
             if n < 3:
                 stats[STAT_CLIPPED_AWAY] += 1
                 continue
@@ -323,8 +347,10 @@ def emit_kernel(HAS_FLAT):
                 continue
             base = nk
             for a in range(n):
-                new_clip[nk] = poly[a, :4]
-                new_attrs[nk] = poly[a, 4:]
+                for e in range(4):
+                    new_clip[nk, e] = poly[a, e]
+                for e in range(na):
+                    new_attrs[nk, e] = poly[a, 4 + e]
                 nk += 1
             for a in range(1, n - 1):
                 tris[nt, 0] = nv + base
