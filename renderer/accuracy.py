@@ -11,8 +11,10 @@ scene (one knob at a time, the other knobs as the scene sets them):
   (skipped when the scene has none);
 - precision: not offered, the kernels are float64 only (reported, not rendered).
 
-Each setting gets the median time of ``frames`` warm renders (after one that compiles)
-and its error against a reference: the scene at ``reference_samples`` samples with the
+Each setting gets the median time of ``frames`` warm renders (after one that compiles;
+settings that render the same configuration, such as the scene's own sample count under
+every knob, are rendered and timed once, and the timing goes in rounds over all of them,
+see :func:`measure`) and its error against a reference: the scene at ``reference_samples`` samples with the
 best settings (trilinear, perspective-correct, phong), or, where one exists, an analytic
 image (:func:`analytic_reference`): the exact pixel coverage of an unlit plane; the
 exact box-filtered image of an unlit plane with an image texture (its texels as
@@ -802,31 +804,60 @@ def analytic_reference(scene):
 # ---------------------------------------------------------------------------- measure
 
 
+def configuration(scene):
+    """What the knobs can change in a scene: samples, perspective correction, and each
+    object's shading and texture filter. Settings of one configuration render the same
+    image (the scene's own samples, filter and shading each appear under every knob),
+    so :func:`measure` renders and times each configuration once."""
+    return (scene.render.samples, scene.render.perspective_correct,
+            tuple((obj.material.shading, getattr(obj.material.texture, "filter", None))
+                  for obj in scene.objects))
+
+
 def measure(name, make_scene, frames=3, reference_samples=8, threads=None, log=None):
     """Rows for one scene. ``make_scene(overrides)`` returns the Scene with the given
     "key.path=value" overrides (e.g. ``lambda o: load_scene(path, o)``); ``log(text)``
-    hears progress."""
+    hears progress.
+
+    Every distinct :func:`configuration` is rendered once (which compiles its kernels
+    and gives the image that is measured), then timed in ``frames`` rounds, each round
+    rendering every configuration once: on a shared machine a change of load then falls
+    on all settings alike instead of on the few measured while it lasts, and a setting
+    listed under two knobs gets one time."""
     log = log or (lambda text: None)
     base = make_scene([])
     settings, notes = knobs(base)
     ref_over = reference_overrides(base, reference_samples)
-    log(f"{name}: reference ({reference_samples}x{reference_samples} samples)")
-    rows = []
     exact = analytic_reference(base)
+    jobs = [(knob, setting, over) for knob, values in settings for setting, over in values]
     if exact is not None:   # the supersampled reference is measured too: time it
-        ref_time, ref_image = timed(make_scene(ref_over), frames, threads)
+        jobs.insert(0, ("reference", f"samples {reference_samples}", ref_over))
         reference, label = reference_pixels(exact[0]), exact[1]
-        rows.append(Row(name, "reference", f"samples {reference_samples}", 1000 * ref_time,
-                        *errors(reference, ref_image), reference=label, overrides=ref_over))
-    else:
-        reference = render(make_scene(ref_over), threads=threads)
-        label = f"supersampled {reference_samples}x{reference_samples}"
-    for knob, values in settings:
-        for setting, over in values:
+    configs, keys = {}, []
+    for knob, setting, over in jobs:
+        scene = make_scene(over)
+        key = configuration(scene)
+        if key not in configs:
             log(f"{name}: {knob} = {setting}")
-            seconds, image = timed(make_scene(over), frames, threads)
-            rows.append(Row(name, knob, setting, 1000 * seconds, *errors(reference, image),
-                            reference=label, overrides=over))
+            configs[key] = (scene, render(scene, threads=threads), [])
+        keys.append(key)
+    if exact is None:
+        scene = make_scene(ref_over)
+        key = configuration(scene)
+        log(f"{name}: reference ({reference_samples}x{reference_samples} samples)")
+        reference = configs[key][1] if key in configs else render(scene, threads=threads)
+        label = f"supersampled {reference_samples}x{reference_samples}"
+    for k in range(max(1, frames)):
+        log(f"{name}: timing, round {k + 1} of {max(1, frames)}")
+        for scene, _, times in configs.values():
+            t0 = time.perf_counter()
+            render(scene, threads=threads)
+            times.append(time.perf_counter() - t0)
+    rows = []
+    for (knob, setting, over), key in zip(jobs, keys):
+        _, image, times = configs[key]
+        rows.append(Row(name, knob, setting, 1000 * statistics.median(times),
+                        *errors(reference, image), reference=label, overrides=over))
     for knob, text in notes:
         rows.append(Row(name, knob, "-", reference=label, note=text))
     return rows

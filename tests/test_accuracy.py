@@ -88,6 +88,17 @@ def test_table_has_a_row_per_setting(tiny_rows):
     assert len(acc.format_budgets(tiny_rows)) == 1 + len(acc.BUDGETS)
 
 
+def test_a_configuration_is_rendered_and_timed_once(tiny_rows):
+    # The scene's own settings (1 sample, trilinear, perspective-correct, phong) appear
+    # under every knob: one configuration, one image, one time.
+    own = {("samples", "1"), ("filter", "trilinear"), ("perspective_correct", "true"),
+           ("shading", "phong")}
+    same = [r for r in tiny_rows if (r.knob, r.setting) in own]
+    assert len(same) == 4
+    assert len({r.time_ms for r in same}) == 1 and len({r.rmse for r in same}) == 1
+    assert len({r.time_ms for r in tiny_rows if r.measured}) > 4
+
+
 def test_filter_override_reaches_every_textured_material():
     scene = scene_from_dict(TINY, base_dir=_scenes(), overrides=acc._texture_override(
         scene_from_dict(TINY, base_dir=_scenes()), "nearest"))
