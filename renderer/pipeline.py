@@ -187,11 +187,18 @@ def buffer_bytes_per_sample(variant):
     return 12 + (8 if variant.zbuffer else 0)
 
 
-def render(scene, threads=None, stats=None):
+#: The type of the colour sample buffer: the kernels compute in float64 and store each
+#: sample rounded to float32 (half the memory; 2^-24 relative, far below 1/255).
+SAMPLE_DTYPE = np.float32
+
+
+def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE):
     """Render a Scene to an (H, W, 3) uint8 array (row 0 at the top).
 
-    threads : number of raster threads (default: the cores this process may use)
-    stats   : a RenderStats to fill, or None
+    threads      : number of threads (default: the cores this process may use)
+    stats        : a RenderStats to fill, or None
+    sample_dtype : the colour sample buffer's type; np.float64 keeps every sample in
+                   double precision (the stability suite compares the two)
     """
     t0 = time.perf_counter()
     width, height = scene.image.width, scene.image.height
@@ -211,7 +218,8 @@ def render(scene, threads=None, stats=None):
     try:
         image, counters, counts, seconds = _render(scene, variant, view, proj, eye, view_dir,
                                                    ortho, ambient, dirlights, ptlights,
-                                                   materials, threads, pool, t0)
+                                                   materials, threads, pool, t0,
+                                                   np.dtype(sample_dtype))
     finally:
         if pool is not None:
             pool.shutdown()
@@ -225,7 +233,7 @@ def render(scene, threads=None, stats=None):
 
 
 def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights, ptlights,
-            materials, threads, pool, t0):
+            materials, threads, pool, t0, sample_dtype):
     """The stages of render: (image, geometry counters, raster counts, seconds)."""
     s = scene.render.samples
     width, height = scene.image.width, scene.image.height
@@ -279,7 +287,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     t1 = time.perf_counter()
 
     band_start, band_tris = bands.bin_triangles(screen, tris, bh, pool, threads)
-    colour = np.empty((bh, bw, 3), np.float32)   # cleared band by band in the threads
+    colour = np.empty((bh, bw, 3), sample_dtype)   # cleared band by band in the threads
     depth = np.empty((bh, bw)) if variant.zbuffer else np.zeros((1, 1))
     background = np.asarray(scene.image.background, dtype=np.float64)
     image = np.empty((height, width, 3), np.uint8)

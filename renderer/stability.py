@@ -282,7 +282,7 @@ class _Recorder:
         return recorded
 
 
-def capture(scene):
+def capture(scene, sample_dtype=pipeline.SAMPLE_DTYPE):
     """Run ``pipeline.render(scene, threads=1)`` and keep what it computes on the way:
     a namespace with ``image`` (H, W, 3) uint8, ``colour`` the float32 sample buffer
     (before resolve, where NaN would turn into 0), ``screen`` (N, 4) window-space
@@ -296,7 +296,7 @@ def capture(scene):
         pipeline.bands = _Recorder(bands, "bin_triangles", binned)
         pipeline.resolve = _Recorder(resolve, "resolve_rows", resolved)
         try:
-            image = pipeline.render(scene, threads=1, stats=stats)
+            image = pipeline.render(scene, threads=1, stats=stats, sample_dtype=sample_dtype)
         finally:
             pipeline.bands, pipeline.resolve = saved
     if len(binned) != 1 or len(resolved) != 1:
@@ -309,9 +309,9 @@ def capture(scene):
                                  height=colour.shape[0])
 
 
-def render_buffers(scene):
-    """(colour float32 sample buffer, uint8 image) of ``scene`` (see :func:`capture`)."""
-    c = capture(scene)
+def render_buffers(scene, sample_dtype=pipeline.SAMPLE_DTYPE):
+    """(colour sample buffer, uint8 image) of ``scene`` (see :func:`capture`)."""
+    c = capture(scene, sample_dtype)
     return c.colour, c.image
 
 
@@ -1904,6 +1904,70 @@ def texture_1x1():
                    figure, bad == 0 and pipe <= 1e-6, details)
 
 
+def _precision_scenes(tmp):
+    """(label, scene) pairs for precision_samples: one scene with each kind of shading, a
+    trilinear texture and a procedural one (one kernel variant to compile per sample
+    type), and the same scene supersampled."""
+    _write_png(tmp / "grad.png", np.linspace(0, 1, 8 * 8 * 3).reshape(8, 8, 3))
+    lights = [{"type": "ambient", "color": [0.1, 0.1, 0.1]},
+              {"type": "directional", "direction": [-1, -1, -1], "color": [0.8, 0.8, 0.7]},
+              {"type": "point", "position": [1.5, 1.0, 2.0], "color": [0.5, 0.5, 0.6]}]
+    objects = [
+        ({"type": "sphere", "radius": 0.6}, [-1.2, 0.6, 0],
+         {"shading": "phong", "specular": 0.6, "shininess": 40}),
+        ({"type": "torus", "major_radius": 0.5, "minor_radius": 0.2}, [0.2, 0.7, 0],
+         {"shading": "gouraud", "specular": 0.4}),
+        ({"type": "cube", "size": 0.8}, [1.3, 0.5, 0], {"shading": "flat"}),
+        ({"type": "plane", "size": 4.0}, [0, -0.4, 0],
+         {"shading": "phong", "texture": {"image": "grad.png", "filter": "trilinear",
+                                          "scale": [6, 6]}}),
+        ({"type": "sphere", "radius": 0.5}, [0, -0.1, 0.8],
+         {"shading": "phong", "texture": {"procedural": "marble"}}),
+    ]
+    data = {"image": {"width": 96, "height": 64},
+            "camera": {"eye": [0.4, 1.6, 4.0], "target": [0, 0.1, 0], "fov": 50},
+            "lights": lights,
+            "objects": [{"primitive": prim, "transform": {"translate": at}, "material": mat}
+                        for prim, at, mat in objects]}
+    sampled = dict(data, render={"samples": 3})
+    return [("every shading", _scene(data, "precision", tmp)),
+            ("every shading, 3x3 samples", _scene(sampled, "precision", tmp))]
+
+
+def precision_samples():
+    """Single against double precision: the kernels compute in float64 and store each
+    colour sample as float32. With a float64 sample buffer instead, every float32 sample
+    is exactly the float64 one rounded to float32 (so within 2^-24 relative) and the
+    8-bit images differ by at most 1 level (only where 255 c lies within about 1e-5 of a
+    rounding boundary)."""
+    not_rounded = 0
+    worst_level = 0
+    differing = 0
+    pixels = 0
+    details = []
+    with _tempdir() as tmp:
+        for label, scene in _precision_scenes(tmp):
+            c32, img32 = render_buffers(scene)
+            c64, img64 = render_buffers(scene, np.float64)
+            if np.mean(np.any(img32 != img32[0, 0], axis=2)) < 0.05:
+                not_rounded += 1     # a scene that shows nothing would prove nothing
+                details.append(f"{label}: the object covers under 5% of the image")
+            bad = int(np.sum(c32 != c64.astype(np.float32)))
+            level = int(np.abs(img32.astype(int) - img64.astype(int)).max())
+            not_rounded += bad
+            worst_level = max(worst_level, level)
+            differing += int(np.any(img32 != img64, axis=2).sum())
+            pixels += img32.shape[0] * img32.shape[1]
+            if bad or level > 1:
+                details.append(f"{label}: {bad} float32 samples are not the float64 ones "
+                               f"rounded, 8-bit images differ by up to {level}")
+    figure = (f"{not_rounded} samples not the rounded float64 ones; 8-bit: max "
+              f"{worst_level} level (allowed 1), {differing} of {pixels} px differ; 2 scenes")
+    return _result("precision: float32 samples vs float64", "float32 = rounded float64; "
+                   "images within 1 level", figure, not_rounded == 0 and worst_level <= 1,
+                   details)
+
+
 # ============================================================================= running
 
 #: Every case, in the order the table lists them.
@@ -1913,7 +1977,7 @@ CASES = (
     huge_triangles_kernel, huge_triangles_pipeline, tiny_triangles, world_scale,
     shading_shininess, shading_zero_normals, shading_light_at_surface, light_direction_zero,
     light_direction_scale, nonfinite_vertices, texture_large_uv, texture_lod_extremes,
-    texture_1x1,
+    texture_1x1, precision_samples,
 )
 
 
