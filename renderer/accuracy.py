@@ -1097,6 +1097,8 @@ def plot(rows, path, width=1000, panel_height=420):
             for (x, y), r in zip(xy, mine):
                 draw.ellipse([x - 5, y - 5, x + 5, y + 5], fill=c, outline="black")
                 marks.append((x, y, r.setting + (" (= ref)" if r.rmse == 0 else ""), c))
+        # Labels keep off the points too (a label under a neighbour's point loses letters).
+        placed += [(x - 6, y - 6, x + 6, y + 6) for x, y, _, _ in marks]
         for x, y, text, c in marks:
             _label(draw, font, placed, x, y, text, c, (x0, y0, x1, y1))
         # Legend, right of the axes.
