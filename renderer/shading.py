@@ -167,6 +167,121 @@ def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptl
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
+def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, need_pos):
+    """light_terms for the n pixels of a span at once, light by light.
+
+    ``span`` is a (rows, width) scratch table; pixel k's unit normal is in rows
+    rn..rn+2, its world position in rp..rp+2 (read if ``need_pos``), its unit view vector
+    in rv..rv+2. D and S are written to rows rd..rd+2 and rd+3..rd+5; rows rt..rt+2 are
+    scratch. Each pixel gets exactly light_terms' operations in light_terms' order (the
+    branches become selects), so the result is the same to the bit; laid out this way
+    the loops over pixels have no branches and no calls but the pow, which has a loop of
+    its own, and LLVM vectorises the rest.
+    """
+    kdr, kdg, kdb = mat[MAT_DIFFUSE], mat[MAT_DIFFUSE + 1], mat[MAT_DIFFUSE + 2]
+    ksr, ksg, ksb = mat[MAT_SPECULAR], mat[MAT_SPECULAR + 1], mat[MAT_SPECULAR + 2]
+    shininess = mat[MAT_SHININESS]
+    want_specular = ksr > 0.0 or ksg > 0.0 or ksb > 0.0
+    zero_pow = 1.0 if shininess == 0.0 else 0.0  # max(R.V, 0)^shininess where R.V <= 0
+    a0 = ambient[0] * mat[MAT_AMBIENT]
+    a1 = ambient[1] * mat[MAT_AMBIENT + 1]
+    a2 = ambient[2] * mat[MAT_AMBIENT + 2]
+    for k in range(n):
+        span[rd, k] = a0
+        span[rd + 1, k] = a1
+        span[rd + 2, k] = a2
+        span[rd + 3, k] = 0.0
+        span[rd + 4, k] = 0.0
+        span[rd + 5, k] = 0.0
+    n_dir = dirlights.shape[0]
+    for light in range(n_dir + ptlights.shape[0]):
+        point = light >= n_dir
+        row = light - n_dir if point else light
+        # The light's columns: a directional light (L, colour), or a point light's.
+        if point:
+            qx, qy, qz = ptlights[row, 0], ptlights[row, 1], ptlights[row, 2]
+            cr, cg, cb = ptlights[row, 3], ptlights[row, 4], ptlights[row, 5]
+            ac, al, aq = ptlights[row, 6], ptlights[row, 7], ptlights[row, 8]
+            qsize = max(abs(qx), abs(qy), abs(qz), 1.0)
+        else:
+            qx, qy, qz = dirlights[row, 0], dirlights[row, 1], dirlights[row, 2]
+            cr, cg, cb = dirlights[row, 3], dirlights[row, 4], dirlights[row, 5]
+            ac = al = aq = qsize = 0.0
+        # Pass 1: the diffuse factor max(N.L, 0), R.V, and whether there is a specular
+        # term (N.L > 0 and a specular colour), for every pixel.
+        for k in range(n):
+            nx, ny, nz = span[rn, k], span[rn + 1, k], span[rn + 2, k]
+            vx, vy, vz = span[rv, k], span[rv + 1, k], span[rv + 2, k]
+            lx, ly, lz = qx, qy, qz
+            if point:
+                px = py = pz = 0.0
+                if need_pos:
+                    px, py, pz = span[rp, k], span[rp + 1, k], span[rp + 2, k]
+                ex = qx - px
+                ey = qy - py
+                ez = qz - pz
+                dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+                lx, ly, lz = ex / dist, ey / dist, ez / dist
+            ndl = nx * lx + ny * ly + nz * lz
+            rx = 2.0 * ndl * nx - lx
+            ry = 2.0 * ndl * ny - ly
+            rz = 2.0 * ndl * nz - lz
+            rdv = rx * vx + ry * vy + rz * vz
+            off = ndl <= 0.0
+            span[rt, k] = 0.0 if off else ndl
+            span[rt + 1, k] = rdv
+            span[rt + 2, k] = 0.0 if (off or not want_specular) else 1.0
+        # Pass 2: the specular factor max(R.V, 0)^shininess where there is one (the pow
+        # is a call: in a loop of its own, the other loops stay free of it).
+        for k in range(n):
+            rdv = span[rt + 1, k]
+            if span[rt + 2, k] == 0.0:
+                span[rt + 1, k] = 0.0
+            elif rdv <= 0.0:
+                span[rt + 1, k] = zero_pow
+            else:  # NaN too, as in _one_light
+                span[rt + 1, k] = max(rdv, 0.0) ** shininess
+        # Pass 3: the sums.
+        if point:
+            for k in range(n):
+                px = py = pz = 0.0
+                if need_pos:
+                    px, py, pz = span[rp, k], span[rp + 1, k], span[rp + 2, k]
+                ex = qx - px
+                ey = qy - py
+                ez = qz - pz
+                dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+                size = max(abs(px), abs(py), abs(pz), qsize)
+                far = dist > LIGHT_AT_SURFACE * size
+                att = 1.0 / (ac + al * dist + aq * dist * dist)
+                wr, wg, wb = cr * att, cg * att, cb * att
+                d = span[rt, k]
+                s = span[rt + 1, k]
+                dr = span[rd, k] + wr * kdr * d
+                dg = span[rd + 1, k] + wg * kdg * d
+                db = span[rd + 2, k] + wb * kdb * d
+                sr = span[rd + 3, k] + wr * ksr * s
+                sg = span[rd + 4, k] + wg * ksg * s
+                sb = span[rd + 5, k] + wb * ksb * s
+                span[rd, k] = dr if far else span[rd, k]
+                span[rd + 1, k] = dg if far else span[rd + 1, k]
+                span[rd + 2, k] = db if far else span[rd + 2, k]
+                span[rd + 3, k] = sr if far else span[rd + 3, k]
+                span[rd + 4, k] = sg if far else span[rd + 4, k]
+                span[rd + 5, k] = sb if far else span[rd + 5, k]
+        else:
+            for k in range(n):
+                d = span[rt, k]
+                s = span[rt + 1, k]
+                span[rd, k] += cr * kdr * d
+                span[rd + 1, k] += cg * kdg * d
+                span[rd + 2, k] += cb * kdb * d
+                span[rd + 3, k] += cr * ksr * s
+                span[rd + 4, k] += cg * ksg * s
+                span[rd + 5, k] += cb * ksb * s
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
 def view_vector(px, py, pz, eye, view_dir, ortho):
     """Unit vector toward the eye: constant ``view_dir`` for orthographic cameras."""
     if ortho:

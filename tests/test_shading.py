@@ -445,3 +445,32 @@ def test_scene_material_defaults_reach_the_pixels():
     img = render({"image": {"width": 9, "height": 9}, "camera": {"eye": [0, 0, 4]},
                   "lights": lights, "objects": [facing_plane(10.0)]})
     assert_pixel(img[4, 4], np.full(3, 0.1 * 0.8 + 0.5 * 0.8))
+
+
+@pytest.mark.parametrize("shininess", [0.0, 1.0, 32.0, 7.5])
+@pytest.mark.parametrize("specular", [0.0, 0.6])
+def test_light_span_is_light_terms_to_the_bit(shininess, specular):
+    """The span-at-a-time lighting of the raster kernels gives each pixel exactly what
+    light_terms gives it: N.L <= 0, R.V <= 0, no specular colour, a point light at the
+    surface point and a zero normal included."""
+    rng = np.random.default_rng(int(shininess * 10 + specular * 100))
+    n_px = 61
+    ambient = rng.uniform(0, 0.3, 3)
+    dirl = np.array([[*unit(rng.normal(size=3)), *rng.uniform(0, 1, 3)] for _ in range(2)])
+    ptl = np.array([[*(rng.normal(size=3) * 2), *rng.uniform(0, 1, 3), *rng.uniform(0.1, 1, 3)]
+                    for _ in range(2)])
+    row = material_row(rng.uniform(0, 1, 3), rng.uniform(0, 1, 3), [specular] * 3, shininess)
+    rn, rp, rv, rd, rt = 0, 3, 6, 9, 15
+    span = np.zeros((18, n_px + 3))
+    for k in range(n_px):
+        span[rn:rn + 3, k] = unit(rng.normal(size=3))
+        span[rp:rp + 3, k] = rng.normal(size=3)
+        span[rv:rv + 3, k] = unit(rng.normal(size=3))
+    span[rp:rp + 3, 5] = ptl[0, :3]          # the light at the surface point
+    span[rn:rn + 3, 7] = 0.0                 # no normal
+    for need_pos in (True, False):
+        shading.light_span(span, n_px, rn, rp, rv, rd, rt, row, ambient, dirl, ptl, need_pos)
+        for k in range(n_px):
+            p = span[rp:rp + 3, k] if need_pos else np.zeros(3)
+            want = terms(p, span[rn:rn + 3, k], span[rv:rv + 3, k], row, ambient, dirl, ptl)
+            np.testing.assert_array_equal(span[rd:rd + 6, k], want, err_msg=f"pixel {k}")

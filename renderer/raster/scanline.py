@@ -38,13 +38,16 @@ from ..shading import (GOURAUD, MAT_BUMP_MAP, MAT_BUMP_STRENGTH, MAT_LIGHT_MAP,
                        MAT_LIGHT_MAP_S, MAT_MODE, MAT_NORMAL_MAP, MAT_NORMAL_MATRIX,
                        MAT_NORMAL_SPACE, MAT_SPECULAR_MAP, MAT_TEXTURE, MATCAP, NORMAL_TANGENT,
                        PHONG, PHONG_MAP)
-from ..tolerances import BAND_ROWS, MIN_SCREEN_AREA
+from ..tolerances import BAND_ROWS, MIN_NORMAL_LENGTH, MIN_SCREEN_AREA
 from .predicates import edge_sign
 
 # Per-thread counters, by index.
 COUNT_FRAGMENTS, COUNT_SHADED = 0, 1
 
 _MAX_INTERP = 32
+#: Spans at least this long are interpolated a pass per interpolant and lit by
+#: shading.light_span (vectorised); shorter ones pixel by pixel. Both give the same bits.
+_SPAN_VECTOR_MIN = 16
 
 
 @njit(cache=True)
@@ -88,14 +91,14 @@ def clear_bands(bands, colour, depth, background, zbuffer):
 
 
 @njit(cache=True)
-def _mapped_normal(nx, ny, nz, cur, w, mat, u, v, dudx, dvdx, dudy, dvdy, ox, oy, oz,
-                   texels, levels, tex_table, tex_scales, proc, normal_map, bump_map, tangent,
-                   it):
+def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dvdy, ox, oy,
+                   oz, texels, levels, tex_table, tex_scales, proc, normal_map, bump_map,
+                   tangent):
     """The shading normal after a material's normal map or bump map (if it has one).
 
-    n : unit interpolated normal;  cur[it:it + 4] : the tangent and handedness times q
-    (w = 1/q). Tangent space: n' = T m_x + B m_y + N m_z with m = 2 texel - 1 and
-    B = handedness * N x T, T made orthogonal to N (Gram-Schmidt). Object space:
+    n : unit interpolated normal;  t, hand : the interpolated tangent and handedness
+    (zero without ``tangent``). Tangent space: n' = T m_x + B m_y + N m_z with
+    m = 2 texel - 1 and B = handedness * N x T, T made orthogonal to N (Gram-Schmidt). Object space:
     n' = (normal matrix) m. Bump map: n' = N - strength (dh/du T + dh/dv B), h the map's
     luminance (Blinn, "Simulation of wrinkled surfaces", 1978). A procedural bump map
     (index -2 - row) is a height field over object space: its gradient g goes to world
@@ -115,10 +118,8 @@ def _mapped_normal(nx, ny, nz, cur, w, mat, u, v, dudx, dvdx, dudy, dvdy, ox, oy
         k = mat[MAT_BUMP_STRENGTH]
         return shading.normalize3(nx - k * (wx - d * nx), ny - k * (wy - d * ny),
                                   nz - k * (wz - d * nz))
-    tx = ty = tz = bx = by = bz = 0.0
+    bx = by = bz = 0.0
     if tangent:
-        tx, ty, tz = cur[it] * w, cur[it + 1] * w, cur[it + 2] * w
-        hand = cur[it + 3] * w
         d = tx * nx + ty * ny + tz * nz
         tx, ty, tz = shading.normalize3(tx - d * nx, ty - d * ny, tz - d * nz)
         sign = 1.0 if hand >= 0.0 else -1.0
@@ -221,6 +222,15 @@ def raster_kernel(variant):
     R0_LO, R0_HI = lay.const_range
     R1_LO, R1_HI = lay.vcolor_range
     R2_LO, R2_HI = lay.pixel_range
+    # Scratch rows past the attribute slots: x - x_a of the pixel centre, w = 1/q, the
+    # texture-coordinate derivatives, the unit view vector.
+    S_DX = lay.size
+    S_W = S_DX + 1
+    S_DUDX, S_DVDX, S_DUDY, S_DVDY = S_W + 1, S_W + 2, S_W + 3, S_W + 4
+    S_VX, S_VY, S_VZ = S_W + 5, S_W + 6, S_W + 7
+    S_D = S_VZ + 1   # D and S of span lighting (6 rows), then its 3 scratch rows
+    S_T = S_D + 6
+    S_ROWS = S_T + 3
 
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
                      tri_mat, materials, colour, depth, eye, view_dir, ortho, view_rot,
@@ -249,6 +259,10 @@ def raster_kernel(variant):
         dfdx = np.zeros(_MAX_INTERP)
         dfdy = np.zeros(_MAX_INTERP)
         cur = np.zeros(_MAX_INTERP)
+        # The scratch rows of one span: attribute slot a in row a, then S_* rows.
+        span = np.zeros((S_ROWS, width))
+        vis = np.ones(width, np.bool_)
+        dflat = depth.reshape(-1)
         fragments = 0
         shaded = 0
         for b in bands:
@@ -288,6 +302,8 @@ def raster_kernel(variant):
                 has_obj = PROCEDURAL and lo <= O_OBJ < hi
                 tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
                 spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
+                bumpy_mat = BUMPY and ((NORMAL_MAP and int(mat[MAT_NORMAL_MAP]) != -1)
+                                       or (BUMP_MAP and int(mat[MAT_BUMP_MAP]) != -1))
                 # Triangle setup: the plane gradients of every interpolant it uses.
                 inv = 1.0 / area2
                 e1x, e1y = bx - ax, by - ay
@@ -370,116 +386,249 @@ def raster_kernel(variant):
                         i_end += 1
                     if i_first >= i_end:
                         continue
-                    # The span: interpolants at its first pixel centre, then d/dx steps.
-                    dx0 = i_first + 0.5 - ax
+                    # The span, in two passes. First, with no branches, so that LLVM
+                    # vectorises it: the depth test, and every interpolant the triangle
+                    # uses at every pixel centre, as the plane f_row + df/dx (x - x_a),
+                    # divided by q, into a row of the scratch table; the normal made unit,
+                    # the view vector, the texture-coordinate derivatives.
+                    n = i_end - i_first
+                    fragments += n
+                    long_span = n >= _SPAN_VECTOR_MIN
                     dy0 = yc - ay
                     for k in range(2 + hi):
-                        cur[k] = fa[k] + dfdx[k] * dx0 + dfdy[k] * dy0
-                    for i in range(i_first, i_end):
-                        fragments += 1
-                        visible = True
-                        if ZBUF:
-                            if cur[0] >= depth[j, i]:
-                                visible = False
-                            else:
-                                depth[j, i] = cur[0]
-                        if visible:
-                            shaded += 1
-                            w = 1.0 / cur[1] if PERSP and (kind != 0 or has_uv or has_obj) \
-                                else 1.0
-                            ox = oy = oz = 0.0
-                            if has_obj:
-                                ox = cur[2 + O_OBJ] * w
-                                oy = cur[3 + O_OBJ] * w
-                                oz = cur[4 + O_OBJ] * w
-                            # Texture coordinates and, for mipmaps, their derivatives:
-                            # u = U / q with U = u q and q screen-linear, so by the
-                            # quotient rule du/dx = (dU/dx - u dq/dx) / q, exactly.
-                            u = v = 0.0
-                            dudx = dvdx = dudy = dvdy = 0.0
-                            if has_uv:
+                        cur[k] = fa[k] + dfdy[k] * dy0
+                    need_w = PERSP and (kind != 0 or has_uv or has_obj)
+                    lit = HAS_PIXEL and kind == 2
+                    view = lit and not (LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP))
+                    # Lit a span at a time (the same arithmetic, vectorised) unless the
+                    # normal comes from a map per pixel.
+                    span_lit = view and long_span and not bumpy_mat
+                    if not long_span:
+                        # A short span: the same values, one pixel at a time (a pass per
+                        # interpolant costs more than it saves here), hidden pixels skipped.
+                        d0 = j * width + i_first
+                        for k in range(n):
+                            dx = (i_first + k) + 0.5 - ax
+                            if ZBUF:
+                                z = cur[0] + dfdx[0] * dx
+                                old = dflat[d0 + k]
+                                ok = not z >= old
+                                vis[k] = ok
+                                dflat[d0 + k] = z if ok else old
+                                if not ok:
+                                    continue
+                            w = 1.0 / (cur[1] + dfdx[1] * dx) if need_w else 1.0
+                            span[S_W, k] = w
+                            for a in range(lo, hi):
+                                span[a, k] = (cur[2 + a] + dfdx[2 + a] * dx) * w
+                            if has_uv and NEED_LOD:
                                 iu = 2 + O_UV
-                                u = cur[iu] * w
-                                v = cur[iu + 1] * w
-                                if NEED_LOD:
-                                    if PERSP:
-                                        dudx = (dfdx[iu] - u * dfdx[1]) * w
-                                        dvdx = (dfdx[iu + 1] - v * dfdx[1]) * w
-                                        dudy = (dfdy[iu] - u * dfdy[1]) * w
-                                        dvdy = (dfdy[iu + 1] - v * dfdy[1]) * w
-                                    else:
-                                        dudx, dvdx = dfdx[iu], dfdx[iu + 1]
-                                        dudy, dvdy = dfdy[iu], dfdy[iu + 1]
-                            # The light D (multiplied by the texture) and S of this pixel.
-                            if kind == 0:
-                                dr, dg, db = tri_colour[t, 0], tri_colour[t, 1], tri_colour[t, 2]
-                                sr, sg, sb = tri_colour[t, 3], tri_colour[t, 4], tri_colour[t, 5]
-                            elif HAS_VCOLOR and kind == 1:
-                                dr = cur[2 + O_D] * w
-                                dg = cur[3 + O_D] * w
-                                db = cur[4 + O_D] * w
-                                sr = sg = sb = 0.0
-                                if HAS_S:
-                                    sr = cur[2 + O_S] * w
-                                    sg = cur[3 + O_S] * w
-                                    sb = cur[4 + O_S] * w
+                                if PERSP:
+                                    u = span[O_UV, k]
+                                    v = span[O_UV + 1, k]
+                                    span[S_DUDX, k] = (dfdx[iu] - u * dfdx[1]) * w
+                                    span[S_DVDX, k] = (dfdx[iu + 1] - v * dfdx[1]) * w
+                                    span[S_DUDY, k] = (dfdy[iu] - u * dfdy[1]) * w
+                                    span[S_DVDY, k] = (dfdy[iu + 1] - v * dfdy[1]) * w
+                                else:
+                                    span[S_DUDX, k] = dfdx[iu]
+                                    span[S_DVDX, k] = dfdx[iu + 1]
+                                    span[S_DUDY, k] = dfdy[iu]
+                                    span[S_DVDY, k] = dfdy[iu + 1]
+                            if lit:
+                                x, y, z = shading.normalize3(span[O_N, k], span[O_N + 1, k],
+                                                             span[O_N + 2, k])
+                                span[O_N, k] = x
+                                span[O_N + 1, k] = y
+                                span[O_N + 2, k] = z
+                            if view:
+                                px = py = pz = 0.0
+                                if NEED_POS:
+                                    px, py, pz = span[O_P, k], span[O_P + 1, k], span[O_P + 2, k]
+                                x, y, z = shading.view_vector(px, py, pz, eye, view_dir, ortho)
+                                span[S_VX, k] = x
+                                span[S_VY, k] = y
+                                span[S_VZ, k] = z
+                    else:
+                        for k in range(n):
+                            span[S_DX, k] = (i_first + k) + 0.5 - ax
+                        if ZBUF:
+                            zrow = cur[0]
+                            dz = dfdx[0]
+                            d0 = j * width + i_first
+                            for k in range(n):
+                                z = zrow + dz * span[S_DX, k]
+                                old = dflat[d0 + k]
+                                ok = not z >= old
+                                vis[k] = ok
+                                dflat[d0 + k] = z if ok else old
+                        if need_w:
+                            qrow = cur[1]
+                            dq = dfdx[1]
+                            for k in range(n):
+                                span[S_W, k] = 1.0 / (qrow + dq * span[S_DX, k])
+                        else:
+                            for k in range(n):
+                                span[S_W, k] = 1.0
+                        for a in range(lo, hi):
+                            arow = cur[2 + a]
+                            da = dfdx[2 + a]
+                            for k in range(n):
+                                span[a, k] = (arow + da * span[S_DX, k]) * span[S_W, k]
+                        if has_uv and NEED_LOD:
+                            # u = U / q with U = u q and q screen-linear, so by the quotient
+                            # rule du/dx = (dU/dx - u dq/dx) / q, exactly.
+                            iu = 2 + O_UV
+                            if PERSP:
+                                dux, dvx = dfdx[iu], dfdx[iu + 1]
+                                duy, dvy = dfdy[iu], dfdy[iu + 1]
+                                dqx, dqy = dfdx[1], dfdy[1]
+                                for k in range(n):
+                                    w = span[S_W, k]
+                                    u = span[O_UV, k]
+                                    v = span[O_UV + 1, k]
+                                    span[S_DUDX, k] = (dux - u * dqx) * w
+                                    span[S_DVDX, k] = (dvx - v * dqx) * w
+                                    span[S_DUDY, k] = (duy - u * dqy) * w
+                                    span[S_DVDY, k] = (dvy - v * dqy) * w
                             else:
-                                dr = dg = db = sr = sg = sb = 0.0
-                                if HAS_PIXEL:
-                                    nx, ny, nz = shading.normalize3(
-                                        cur[2 + O_N] * w, cur[3 + O_N] * w, cur[4 + O_N] * w)
-                                    if BUMPY:
-                                        nx, ny, nz = _mapped_normal(
-                                            nx, ny, nz, cur, w, mat, u, v, dudx, dvdx, dudy,
-                                            dvdy, ox, oy, oz, texels, levels, tex_table,
-                                            tex_scales, proc, NORMAL_MAP, BUMP_MAP, TANGENT,
-                                            2 + O_T)
-                                    if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
-                                        dr, dg, db, sr, sg, sb = _light_map(
-                                            nx, ny, nz, mat, view_rot, texels, levels,
-                                            tex_table, tex_scales)
-                                    else:
-                                        px = py = pz = 0.0
+                                for k in range(n):
+                                    span[S_DUDX, k] = dfdx[iu]
+                                    span[S_DVDX, k] = dfdx[iu + 1]
+                                    span[S_DUDY, k] = dfdy[iu]
+                                    span[S_DVDY, k] = dfdy[iu + 1]
+                        if lit:
+                            for k in range(n):  # shading.normalize3, without its branch
+                                x = span[O_N, k]
+                                y = span[O_N + 1, k]
+                                z = span[O_N + 2, k]
+                                length = math.sqrt(x * x + y * y + z * z)
+                                inv = 1.0 / length
+                                small = length < MIN_NORMAL_LENGTH
+                                span[O_N, k] = 0.0 if small else x * inv
+                                span[O_N + 1, k] = 0.0 if small else y * inv
+                                span[O_N + 2, k] = 0.0 if small else z * inv
+                            if view:
+                                if ortho:
+                                    for k in range(n):
+                                        span[S_VX, k] = view_dir[0]
+                                        span[S_VY, k] = view_dir[1]
+                                        span[S_VZ, k] = view_dir[2]
+                                else:
+                                    ex, ey, ez = eye[0], eye[1], eye[2]
+                                    for k in range(n):  # shading.view_vector
+                                        x = ex
+                                        y = ey
+                                        z = ez
                                         if NEED_POS:
-                                            px = cur[2 + O_P] * w
-                                            py = cur[3 + O_P] * w
-                                            pz = cur[4 + O_P] * w
-                                        vx, vy, vz = shading.view_vector(px, py, pz, eye,
-                                                                         view_dir, ortho)
-                                        dr, dg, db, sr, sg, sb = shading.light_terms(
-                                            px, py, pz, nx, ny, nz, vx, vy, vz, mat,
-                                            ambient, dirlights, ptlights)
-                            if TEXTURED and tex_id != -1:
-                                if tex_id >= 0:
-                                    tr, tg, tb = textures.sample(texels, levels, tex_table,
-                                                                 tex_scales, tex_id, u, v,
-                                                                 dudx, dvdx, dudy, dvdy)
-                                elif PROCEDURAL:
-                                    tr, tg, tb = procedural.evaluate_at(proc, -2 - tex_id, ox,
-                                                                     oy, oz)
+                                            x = ex - span[O_P, k]
+                                            y = ey - span[O_P + 1, k]
+                                            z = ez - span[O_P + 2, k]
+                                        length = math.sqrt(x * x + y * y + z * z)
+                                        inv = 1.0 / length
+                                        small = length < MIN_NORMAL_LENGTH
+                                        span[S_VX, k] = 0.0 if small else x * inv
+                                        span[S_VY, k] = 0.0 if small else y * inv
+                                        span[S_VZ, k] = 0.0 if small else z * inv
+                                if span_lit:
+                                    shading.light_span(span, n, O_N, O_P, S_VX, S_D, S_T, mat,
+                                                       ambient, dirlights, ptlights, NEED_POS)
+                    # Second, per visible pixel: lighting, texel fetches, the colour.
+                    for k in range(n):
+                        if ZBUF and not vis[k]:
+                            continue
+                        i = i_first + k
+                        shaded += 1
+                        ox = oy = oz = 0.0
+                        if has_obj:
+                            ox = span[O_OBJ, k]
+                            oy = span[O_OBJ + 1, k]
+                            oz = span[O_OBJ + 2, k]
+                        u = v = 0.0
+                        dudx = dvdx = dudy = dvdy = 0.0
+                        if has_uv:
+                            u = span[O_UV, k]
+                            v = span[O_UV + 1, k]
+                            if NEED_LOD:
+                                dudx = span[S_DUDX, k]
+                                dvdx = span[S_DVDX, k]
+                                dudy = span[S_DUDY, k]
+                                dvdy = span[S_DVDY, k]
+                        # The light D (multiplied by the texture) and S of this pixel.
+                        if kind == 0:
+                            dr, dg, db = tri_colour[t, 0], tri_colour[t, 1], tri_colour[t, 2]
+                            sr, sg, sb = tri_colour[t, 3], tri_colour[t, 4], tri_colour[t, 5]
+                        elif HAS_VCOLOR and kind == 1:
+                            dr = span[O_D, k]
+                            dg = span[O_D + 1, k]
+                            db = span[O_D + 2, k]
+                            sr = sg = sb = 0.0
+                            if HAS_S:
+                                sr = span[O_S, k]
+                                sg = span[O_S + 1, k]
+                                sb = span[O_S + 2, k]
+                        else:
+                            dr = dg = db = sr = sg = sb = 0.0
+                            if HAS_PIXEL and span_lit:
+                                dr, dg, db = span[S_D, k], span[S_D + 1, k], span[S_D + 2, k]
+                                sr, sg, sb = span[S_D + 3, k], span[S_D + 4, k], span[S_D + 5, k]
+                            elif HAS_PIXEL:
+                                nx = span[O_N, k]
+                                ny = span[O_N + 1, k]
+                                nz = span[O_N + 2, k]
+                                if BUMPY:
+                                    tx = ty = tz = hand = 0.0
+                                    if TANGENT:
+                                        tx = span[O_T, k]
+                                        ty = span[O_T + 1, k]
+                                        tz = span[O_T + 2, k]
+                                        hand = span[O_T + 3, k]
+                                    nx, ny, nz = _mapped_normal(
+                                        nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx,
+                                        dudy, dvdy, ox, oy, oz, texels, levels, tex_table,
+                                        tex_scales, proc, NORMAL_MAP, BUMP_MAP, TANGENT)
+                                if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
+                                    dr, dg, db, sr, sg, sb = _light_map(
+                                        nx, ny, nz, mat, view_rot, texels, levels,
+                                        tex_table, tex_scales)
                                 else:
-                                    tr = tg = tb = 1.0
-                                dr *= tr
-                                dg *= tg
-                                db *= tb
-                            if SPEC_MAP and spec_id != -1:
-                                if spec_id >= 0:
-                                    kr, kg, kb = textures.sample(texels, levels, tex_table,
-                                                                 tex_scales, spec_id, u, v,
-                                                                 dudx, dvdx, dudy, dvdy)
-                                elif PROCEDURAL:
-                                    kr, kg, kb = procedural.evaluate_at(proc, -2 - spec_id, ox,
-                                                                     oy, oz)
-                                else:
-                                    kr = kg = kb = 1.0
-                                sr *= kr
-                                sg *= kg
-                                sb *= kb
-                            colour[j, i, 0] = dr + sr
-                            colour[j, i, 1] = dg + sg
-                            colour[j, i, 2] = db + sb
-                        for k in range(2 + hi):
-                            cur[k] += dfdx[k]
+                                    px = py = pz = 0.0
+                                    if NEED_POS:
+                                        px = span[O_P, k]
+                                        py = span[O_P + 1, k]
+                                        pz = span[O_P + 2, k]
+                                    dr, dg, db, sr, sg, sb = shading.light_terms(
+                                        px, py, pz, nx, ny, nz, span[S_VX, k], span[S_VY, k],
+                                        span[S_VZ, k], mat, ambient, dirlights, ptlights)
+                        if TEXTURED and tex_id != -1:
+                            if tex_id >= 0:
+                                tr, tg, tb = textures.sample(texels, levels, tex_table,
+                                                             tex_scales, tex_id, u, v,
+                                                             dudx, dvdx, dudy, dvdy)
+                            elif PROCEDURAL:
+                                tr, tg, tb = procedural.evaluate_at(proc, -2 - tex_id, ox,
+                                                                 oy, oz)
+                            else:
+                                tr = tg = tb = 1.0
+                            dr *= tr
+                            dg *= tg
+                            db *= tb
+                        if SPEC_MAP and spec_id != -1:
+                            if spec_id >= 0:
+                                kr, kg, kb = textures.sample(texels, levels, tex_table,
+                                                             tex_scales, spec_id, u, v,
+                                                             dudx, dvdx, dudy, dvdy)
+                            elif PROCEDURAL:
+                                kr, kg, kb = procedural.evaluate_at(proc, -2 - spec_id, ox,
+                                                                 oy, oz)
+                            else:
+                                kr = kg = kb = 1.0
+                            sr *= kr
+                            sg *= kg
+                            sb *= kb
+                        colour[j, i, 0] = dr + sr
+                        colour[j, i, 1] = dg + sg
+                        colour[j, i, 2] = db + sb
         counts[COUNT_FRAGMENTS] += fragments
         counts[COUNT_SHADED] += shaded
 
