@@ -9,7 +9,8 @@ scene (one knob at a time, the other knobs as the scene sets them):
 - ``render.perspective_correct`` true and false;
 - ``shading`` phong_map against phong for every phong (or phong_map) material
   (skipped when the scene has none);
-- precision: not offered, the kernels are float64 only (reported, not rendered).
+- precision: not a knob, reported, not rendered: the kernels compute in float64 and
+  store float32 samples (the stability case ``precision_samples`` compares float64 ones).
 
 Each setting gets the median time of ``frames`` warm renders (after one that compiles;
 settings that render the same configuration, such as the scene's own sample count under
@@ -49,7 +50,8 @@ BUDGETS = (1, 2, 4, 8)
 TOLERANCE = 2
 #: Points per pixel side at which an analytic sphere is averaged for a box-filtered pixel.
 ANALYTIC_SUBSAMPLES = 16
-PRECISION_NOTE = "not offered (kernels are float64)"
+PRECISION_NOTE = ("not a knob: float64 arithmetic, float32 samples "
+                  "(scanline stability compares float64 samples)")
 TEXTURED_LABEL = "analytic: textured plane (texels box-filtered exactly)"
 
 

@@ -79,7 +79,7 @@ def test_table_has_a_row_per_setting(tiny_rows):
             assert math.isfinite(r.rmse) and r.max_error >= 0 and 0 <= r.over <= 1
             assert math.isfinite(r.psnr) or r.rmse == 0
     notes = {r.knob: r.note for r in tiny_rows if not r.measured}
-    assert notes == {"precision": "not offered (kernels are float64)"}
+    assert notes == {"precision": "not a knob: float64 arithmetic, float32 samples (scanline stability compares float64 samples)"}
     # The reference settings themselves (2 samples) match it exactly.
     assert next(r for r in tiny_rows if r.setting == "2").rmse == 0
     lines = acc.format_table(tiny_rows)
