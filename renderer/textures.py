@@ -632,7 +632,7 @@ def _mip_levels(lam, count):
     return lo, d - fd
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def sample(texels, levels, textures, scales, t, u, v, dudx, dvdx, dudy, dvdy):
     """The colour of texture t at (u, v): the one entry point of the kernels.
 
