@@ -248,9 +248,10 @@ def classify_faces(faces, codes, ndc, cull, lo, hi, cls, counts):
 
 
 @functools.lru_cache(maxsize=None)
-def emit_kernel(HAS_FLAT):
+def emit_kernel(HAS_FLAT, HAS_CONST=True):
     """``emit_triangles`` compiled with HAS_FLAT (some material is ``flat``, so face
-    lighting is compiled in) as a constant; see renderer/variants.py."""
+    lighting is compiled in) and HAS_CONST (some is flat or unlit, so triangles carry a
+    colour) as constants; see renderer/variants.py."""
 
     def emit_triangles(clip, attrs, faces, face_mat, order, cls, codes, lo, hi, pos,
                        materials, cull, eye, view_dir, ortho, ambient, dirlights, ptlights,
@@ -287,8 +288,9 @@ def emit_kernel(HAS_FLAT):
                 cb = materials[m, MAT_DIFFUSE + 2]
             if kind == 1:
                 tris[nt, 0], tris[nt, 1], tris[nt, 2] = i0, i1, i2
-                tri_colour[nt, 0], tri_colour[nt, 1], tri_colour[nt, 2] = cr, cg, cb
-                tri_colour[nt, 3], tri_colour[nt, 4], tri_colour[nt, 5] = sr, sg, sb
+                if HAS_CONST:
+                    tri_colour[nt, 0], tri_colour[nt, 1], tri_colour[nt, 2] = cr, cg, cb
+                    tri_colour[nt, 3], tri_colour[nt, 4], tri_colour[nt, 5] = sr, sg, sb
                 tri_mat[nt] = m
                 nt += 1
                 continue
@@ -356,8 +358,9 @@ def emit_kernel(HAS_FLAT):
                 tris[nt, 0] = nv + base
                 tris[nt, 1] = nv + base + a
                 tris[nt, 2] = nv + base + a + 1
-                tri_colour[nt, 0], tri_colour[nt, 1], tri_colour[nt, 2] = cr, cg, cb
-                tri_colour[nt, 3], tri_colour[nt, 4], tri_colour[nt, 5] = sr, sg, sb
+                if HAS_CONST:
+                    tri_colour[nt, 0], tri_colour[nt, 1], tri_colour[nt, 2] = cr, cg, cb
+                    tri_colour[nt, 3], tri_colour[nt, 4], tri_colour[nt, 5] = sr, sg, sb
                 tri_mat[nt] = m
                 nt += 1
                 stats[STAT_FROM_CLIP] += 1
@@ -366,7 +369,7 @@ def emit_kernel(HAS_FLAT):
 
     # A name per variant, so cached variants never share a symbol (see raster_kernel).
     emit_triangles.__name__ = emit_triangles.__qualname__ = (
-        "emit_triangles_flat" if HAS_FLAT else "emit_triangles")
+        "emit_triangles" + ("_flat" if HAS_FLAT else "") + ("" if HAS_CONST else "_lit"))
     return njit(cache=True, nogil=True)(emit_triangles)
 
 
@@ -404,7 +407,7 @@ def run_chunks(pool, parts, n, work):
 
 def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye, view_dir,
                   ortho, ambient, dirlights, ptlights, has_flat, pool=None, parts=1,
-                  codes=None, ndc=None):
+                  codes=None, ndc=None, has_const=True):
     """Cull and clip every face; returns the triangles that reach the rasteriser.
 
     clip      : (V, 4) float64 clip-space vertices;  attrs : (V, A) float64 attributes
@@ -413,6 +416,8 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     cull      : CULL_NONE | CULL_BACK | CULL_FRONT (NDC winding, CCW is front)
     pool, parts : threads for the per-vertex and per-face passes (see run_chunks)
     codes, ndc  : the vertices' vertex_codes when already computed
+    has_const   : some material is flat or unlit, so triangles need tri_colour (else it
+                  comes back with no rows and is never written)
 
     Returns tris (T, 3) int32 indexing the vertex list ``clip`` followed by ``new_clip``,
     tri_colour (T, 6) float32 (the light D and S of flat triangles, the colour of unlit
@@ -456,12 +461,12 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     t_off = np.concatenate([[0], np.cumsum(t_cap)])
     k_off = np.concatenate([[0], np.cumsum(k_cap)])
     tris = np.empty((t_off[-1], 3), np.int32)
-    tri_colour = np.empty((t_off[-1], 6), np.float32)
+    tri_colour = np.empty((t_off[-1] if has_const else 0, 6), np.float32)
     tri_mat = np.empty(t_off[-1], np.int32)
     new_clip = np.empty((k_off[-1], 4))
     new_attrs = np.empty((k_off[-1], attrs.shape[1]))
     written = np.zeros((len(pieces), 2), np.int64)
-    emit = emit_kernel(bool(has_flat))
+    emit = emit_kernel(bool(has_flat), bool(has_const))
 
     def emit_piece(k):
         written[k] = emit(clip, attrs, faces, face_mat, order, cls, codes, *pieces[k], pos,
@@ -483,8 +488,8 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     tris = tris[keep_t]
     made = tris >= nv
     tris[made] -= shift[tris[made] - nv].astype(np.int32)
-    return (tris, tri_colour[keep_t], tri_mat[keep_t], new_clip[keep_k], new_attrs[keep_k],
-            stats)
+    return (tris, tri_colour[keep_t] if has_const else tri_colour, tri_mat[keep_t],
+            new_clip[keep_k], new_attrs[keep_k], stats)
 
 
 @njit(cache=True, nogil=True)
