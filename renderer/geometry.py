@@ -182,14 +182,40 @@ def project_vertices(pos, mvp, lo, hi, clip):
             clip[i, r] = mvp[r, 0] * x + mvp[r, 1] * y + mvp[r, 2] * z + mvp[r, 3]
 
 
+@njit(cache=True, forceinline=True)
+def _code(x, y, z, w):
+    """The vertex code of clip-space (x, y, z, w), see vertex_codes."""
+    g = GUARD_BAND
+    near = 1 if z + w < 0.0 else 0
+    far = 2 if w - z < 0.0 else 0
+    code = (near | far | (4 if x + w < 0.0 else 0) | (8 if w - x < 0.0 else 0)
+            | (16 if y + w < 0.0 else 0) | (32 if w - y < 0.0 else 0))
+    guard = (near | far | (4 if x + g * w < 0.0 else 0) | (8 if g * w - x < 0.0 else 0)
+             | (16 if y + g * w < 0.0 else 0) | (32 if g * w - y < 0.0 else 0))
+    code |= guard << GUARD_SHIFT
+    if not w > 0.0:
+        code |= 1 | (1 << GUARD_SHIFT)
+    return code
+
+
 @njit(cache=True, nogil=True)
 def project_and_code(pos, mvp, lo, hi, clip, codes, ndc):
-    """project_vertices then vertex_codes, one vertex at a time (one pass over memory)."""
+    """project_vertices then vertex_codes, one vertex at a time in registers (one pass
+    over memory, the same numbers)."""
     for i in range(lo, hi):
-        x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
-        for r in range(4):
-            clip[i, r] = mvp[r, 0] * x + mvp[r, 1] * y + mvp[r, 2] * z + mvp[r, 3]
-    vertex_codes(clip, lo, hi, codes, ndc)
+        px, py, pz = pos[i, 0], pos[i, 1], pos[i, 2]
+        x = mvp[0, 0] * px + mvp[0, 1] * py + mvp[0, 2] * pz + mvp[0, 3]
+        y = mvp[1, 0] * px + mvp[1, 1] * py + mvp[1, 2] * pz + mvp[1, 3]
+        z = mvp[2, 0] * px + mvp[2, 1] * py + mvp[2, 2] * pz + mvp[2, 3]
+        w = mvp[3, 0] * px + mvp[3, 1] * py + mvp[3, 2] * pz + mvp[3, 3]
+        clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3] = x, y, z, w
+        codes[i] = _code(x, y, z, w)
+        if w > 0.0:
+            ndc[i, 0] = x / w
+            ndc[i, 1] = y / w
+        else:
+            ndc[i, 0] = 0.0
+            ndc[i, 1] = 0.0
 
 
 @njit(cache=True, nogil=True)
@@ -200,24 +226,15 @@ def vertex_codes(clip, lo, hi, codes, ndc):
     outside near in both, whatever rounding says, so no face divides by its w. Scalars
     only: a row view would update the shared array's reference count, which threads
     contend for."""
-    g = GUARD_BAND
     for i in range(lo, hi):
         x, y, z, w = clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3]
-        near = 1 if z + w < 0.0 else 0
-        far = 2 if w - z < 0.0 else 0
-        code = (near | far | (4 if x + w < 0.0 else 0) | (8 if w - x < 0.0 else 0)
-                | (16 if y + w < 0.0 else 0) | (32 if w - y < 0.0 else 0))
-        guard = (near | far | (4 if x + g * w < 0.0 else 0) | (8 if g * w - x < 0.0 else 0)
-                 | (16 if y + g * w < 0.0 else 0) | (32 if g * w - y < 0.0 else 0))
-        code |= guard << GUARD_SHIFT
+        codes[i] = _code(x, y, z, w)
         if w > 0.0:
             ndc[i, 0] = x / w
             ndc[i, 1] = y / w
         else:
-            code |= 1 | (1 << GUARD_SHIFT)
             ndc[i, 0] = 0.0
             ndc[i, 1] = 0.0
-        codes[i] = code
 
 
 @njit(cache=True, nogil=True)

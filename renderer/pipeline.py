@@ -84,8 +84,14 @@ def _gather(scene, need_tangent=False, pool=None, parts=1):
         normal[:3, :3] = transforms.normal_matrix(model)
         positions = np.ascontiguousarray(mesh.positions, dtype=np.float64)
         nv = positions.shape[0]
-        pos.append(transform_points(positions, model, 3, pool, parts))
-        normals = transform_points(mesh.normals, normal, 3, pool, parts)
+        if np.array_equal(model, np.identity(4)):
+            # No transform (most meshes as loaded): the mesh's own arrays, not copies.
+            # The product would give the same numbers but for the sign of zeros.
+            pos.append(positions)
+            normals = np.ascontiguousarray(mesh.normals, dtype=np.float64)
+        else:
+            pos.append(transform_points(positions, model, 3, pool, parts))
+            normals = transform_points(mesh.normals, normal, 3, pool, parts)
         mesh_faces = mesh.faces.astype(np.int32, copy=False)
         flip = -1.0 if obj.inside_out else 1.0
         if obj.inside_out:

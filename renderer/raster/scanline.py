@@ -265,6 +265,10 @@ def raster_kernel(variant):
         dflat = depth.reshape(-1)
         fragments = 0
         shaded = 0
+        # The material row is re-taken only when the material changes: a row view updates
+        # the table's reference count, an atomic the threads would contend for.
+        last_mat = 0
+        mat = materials[0]
         for b in bands:
             y0 = b * BAND_ROWS
             y1 = min(y0 + BAND_ROWS, height)
@@ -289,7 +293,9 @@ def raster_kernel(variant):
                 if j_first >= j_end:
                     continue
 
-                mat = materials[tri_mat[t]]
+                if tri_mat[t] != last_mat:
+                    last_mat = tri_mat[t]
+                    mat = materials[last_mat]
                 mode = int(mat[MAT_MODE])
                 kind = _kind(mode)
                 if kind == 0:
