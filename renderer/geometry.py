@@ -424,7 +424,7 @@ def run_chunks(pool, parts, n, work):
 
 def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye, view_dir,
                   ortho, ambient, dirlights, ptlights, has_flat, pool=None, parts=1,
-                  codes=None, ndc=None, has_const=True):
+                  codes=None, ndc=None, has_const=True, order_is_faces=False):
     """Cull and clip every face; returns the triangles that reach the rasteriser.
 
     clip      : (V, 4) float64 clip-space vertices;  attrs : (V, A) float64 attributes
@@ -435,6 +435,7 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     codes, ndc  : the vertices' vertex_codes when already computed
     has_const   : some material is flat or unlit, so triangles need tri_colour (else it
                   comes back with no rows and is never written)
+    order_is_faces : ``order`` is 0, 1, 2, ... (the z-buffer's): no pass to count it
 
     Returns tris (T, 3) int32 indexing the vertex list ``clip`` followed by ``new_clip``,
     tri_colour (T, 6) float32 (the light D and S of flat triangles, the colour of unlit
@@ -471,10 +472,14 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
 
     # Emit in drawing order, a piece of ``order`` per thread: each piece writes from the
     # row its predecessors can at most fill, then the pieces are closed up in order.
-    kinds = np.zeros((len(pieces), 3), np.int64)
-    each_piece(lambda k: count_kinds(order, cls, *pieces[k], kinds[k]))
-    t_cap = kinds[:, 1] + kinds[:, 2] * (_MAX_POLY - 2)
-    k_cap = kinds[:, 2] * _MAX_POLY
+    if order_is_faces:   # the pieces of the order are those of the faces: counted already
+        keep, clipped = counts[:, CLS_KEEP], counts[:, CLS_CLIP]
+    else:
+        kinds = np.zeros((len(pieces), 3), np.int64)
+        each_piece(lambda k: count_kinds(order, cls, *pieces[k], kinds[k]))
+        keep, clipped = kinds[:, 1], kinds[:, 2]
+    t_cap = keep + clipped * (_MAX_POLY - 2)
+    k_cap = clipped * _MAX_POLY
     t_off = np.concatenate([[0], np.cumsum(t_cap)])
     k_off = np.concatenate([[0], np.cumsum(k_cap)])
     tris = np.empty((t_off[-1], 3), np.int32)

@@ -282,7 +282,8 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         clip, attrs, faces, face_mat, order, pos, materials,
         geometry.CULL_MODES[scene.render.cull], eye, view_dir, ortho, ambient, dirlights,
         ptlights, variant.has_flat, pool, threads, codes, ndc,
-        bool(np.isin(materials[:, shading.MAT_MODE], (shading.FLAT, shading.UNLIT)).any()))
+        bool(np.isin(materials[:, shading.MAT_MODE], (shading.FLAT, shading.UNLIT)).any()),
+        variant.zbuffer)
     nk = new_clip.shape[0]
     if nk:   # the vertices made by clipping go after the others
         new_screen = np.empty((nk, 4))

@@ -390,6 +390,13 @@ def test_threaded_cull_and_clip_equals_one_thread(parts, cull):
         many = geometry.cull_and_clip(*args, pool=pool, parts=parts)
     for a, b in zip(one, many):
         np.testing.assert_array_equal(a, b)
+    # In face order, the per-piece counts come from classification instead of a pass.
+    in_order = args[:4] + (np.arange(nf, dtype=np.int64),) + args[5:]
+    one = geometry.cull_and_clip(*in_order)
+    with ThreadPoolExecutor(2) as pool:
+        many = geometry.cull_and_clip(*in_order, pool=pool, parts=parts, order_is_faces=True)
+    for a, b in zip(one, many):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_vertex_codes_are_the_outcodes():
