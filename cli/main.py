@@ -3,6 +3,7 @@
 Every error caused by input is one line on standard error naming the file and the key
 or line, with exit status 2; ``diff`` exits 1 when images differ beyond the limits.
 """
+import os
 import sys
 import time
 
@@ -140,5 +141,29 @@ from cli.accuracy import accuracy  # noqa: E402
 main.add_command(accuracy)
 
 
+def run(argv=None):
+    """The ``scanline`` console script: the click group, then a quick exit.
+
+    After the command has returned (its output written and closed), the interpreter's
+    normal shutdown would spend about 0.3 s tearing down Numba's and LLVM's state object
+    by object; standard output and error are flushed and the process ends at once with
+    the command's status instead. Errors that are not exits (a bug's traceback) take the
+    normal way out.
+    """
+    try:
+        main.main(args=argv, prog_name="scanline")
+        status = 0
+    except SystemExit as done:
+        status = done.code
+    if status is None:
+        status = 0
+    elif not isinstance(status, int):
+        click.echo(status, err=True)
+        status = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
+
+
 if __name__ == "__main__":
-    main()
+    run()

@@ -203,3 +203,17 @@ def test_console_script_error_has_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == f"error: {path}: camera.fov: must be between 0 and 180, got 270"
     assert proc.stdout == ""
+
+
+@pytest.mark.parametrize("args, status, stream, text", [
+    (["--version"], 0, "stdout", "scanline, version"),
+    (["validate", "no_such.yaml"], 2, "stderr", "error: no_such.yaml: file not found"),
+    (["nonsense"], 2, "stderr", "No such command"),
+])
+def test_console_entry_point_keeps_status_and_output(args, status, stream, text):
+    # cli.main.run ends the process with os._exit after the command: its status and
+    # everything it printed must survive that.
+    proc = subprocess.run([sys.executable, "-c", "import sys; from cli.main import run; "
+                           "run(sys.argv[1:])", *args], capture_output=True, text=True)
+    assert proc.returncode == status
+    assert text in getattr(proc, stream)
