@@ -34,31 +34,13 @@ STAT_NAMES = ("triangles in", "frustum culled", "backface culled", "clipped",
 _MAX_POLY = 16  # a triangle clipped by 6 planes has at most 9 vertices
 
 
-@njit(cache=True)
-def _plane_distance(c, k, g):
-    """Signed distance-like value of clip-space vertex c to plane k (>= 0 inside).
+@njit(cache=True, forceinline=True)
+def _plane_distance(x, y, z, w, k, g):
+    """Signed distance-like value of clip-space vertex (x, y, z, w) to plane k (>= 0
+    inside).
 
     Planes 0..5: near z >= -w, far z <= w, x >= -g w, x <= g w, y >= -g w, y <= g w.
     """
-    x, y, z, w = c[0], c[1], c[2], c[3]
-    if k == 0:
-        return z + w
-    if k == 1:
-        return w - z
-    if k == 2:
-        return x + g * w
-    if k == 3:
-        return g * w - x
-    if k == 4:
-        return y + g * w
-    return g * w - y
-
-
-@njit(cache=True, forceinline=True)
-def _row_distance(poly, a, k):
-    """_plane_distance of the clip-space vertex in row a of poly, against the guard band."""
-    x, y, z, w = poly[a, 0], poly[a, 1], poly[a, 2], poly[a, 3]
-    g = GUARD_BAND
     if k == 0:
         return z + w
     if k == 1:
@@ -76,7 +58,7 @@ def _row_distance(poly, a, k):
 def _outcode(c, g):
     code = 0
     for k in range(6):
-        if _plane_distance(c, k, g) < 0.0:
+        if _plane_distance(c[0], c[1], c[2], c[3], k, g) < 0.0:
             code |= 1 << k
     return code
 
@@ -330,8 +312,10 @@ def emit_kernel(HAS_FLAT, HAS_CONST=True):
                 nn = 0
                 for a in range(n):
                     b = a + 1 if a + 1 < n else 0
-                    da = _row_distance(poly, a, k)
-                    db = _row_distance(poly, b, k)
+                    da = _plane_distance(poly[a, 0], poly[a, 1], poly[a, 2], poly[a, 3],
+                                         k, GUARD_BAND)
+                    db = _plane_distance(poly[b, 0], poly[b, 1], poly[b, 2], poly[b, 3],
+                                         k, GUARD_BAND)
                     if da >= 0.0:
                         for e in range(4 + na):
                             work[nn, e] = poly[a, e]
