@@ -172,7 +172,7 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
 
     ``span`` is a (rows, width) scratch table; pixel k's unit normal is in rows
     rn..rn+2, its world position in rp..rp+2 (read if ``need_pos``), its unit view vector
-    in rv..rv+2. D and S are written to rows rd..rd+2 and rd+3..rd+5; rows rt..rt+2 are
+    in rv..rv+2. D and S are written to rows rd..rd+2 and rd+3..rd+5; rows rt..rt+3 are
     scratch. Each pixel gets exactly light_terms' operations in light_terms' order (the
     branches become selects), so the result is the same to the bit; laid out this way
     the loops over pixels have no branches and no calls but the pow, which has a loop of
@@ -221,6 +221,7 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
                 ey = qy - py
                 ez = qz - pz
                 dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+                span[rt + 3, k] = dist      # for pass 3: one square root a pixel
                 lx, ly, lz = ex / dist, ey / dist, ez / dist
             ndl = nx * lx + ny * ly + nz * lz
             rx = 2.0 * ndl * nx - lx
@@ -247,10 +248,7 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
                 px = py = pz = 0.0
                 if need_pos:
                     px, py, pz = span[rp, k], span[rp + 1, k], span[rp + 2, k]
-                ex = qx - px
-                ey = qy - py
-                ez = qz - pz
-                dist = math.sqrt(ex * ex + ey * ey + ez * ez)
+                dist = span[rt + 3, k]
                 size = max(abs(px), abs(py), abs(pz), qsize)
                 far = dist > LIGHT_AT_SURFACE * size
                 att = 1.0 / (ac + al * dist + aq * dist * dist)

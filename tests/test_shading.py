@@ -461,7 +461,7 @@ def test_light_span_is_light_terms_to_the_bit(shininess, specular):
                     for _ in range(2)])
     row = material_row(rng.uniform(0, 1, 3), rng.uniform(0, 1, 3), [specular] * 3, shininess)
     rn, rp, rv, rd, rt = 0, 3, 6, 9, 15
-    span = np.zeros((18, n_px + 3))
+    span = np.zeros((19, n_px + 3))
     for k in range(n_px):
         span[rn:rn + 3, k] = unit(rng.normal(size=3))
         span[rp:rp + 3, k] = rng.normal(size=3)

@@ -228,9 +228,9 @@ def raster_kernel(variant):
     S_W = S_DX + 1
     S_DUDX, S_DVDX, S_DUDY, S_DVDY = S_W + 1, S_W + 2, S_W + 3, S_W + 4
     S_VX, S_VY, S_VZ = S_W + 5, S_W + 6, S_W + 7
-    S_D = S_VZ + 1   # D and S of span lighting (6 rows), then its 3 scratch rows
+    S_D = S_VZ + 1   # D and S of span lighting (6 rows), then its 4 scratch rows
     S_T = S_D + 6
-    S_ROWS = S_T + 3
+    S_ROWS = S_T + 4
 
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
                      tri_mat, materials, colour, depth, eye, view_dir, ortho, view_rot,
