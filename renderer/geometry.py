@@ -381,19 +381,6 @@ def chunks(n, parts):
     return list(zip(edges[:-1], edges[1:]))
 
 
-#: Vertices per block of a fused per-vertex pass (run_blocks): the block's arrays stay in
-#: cache from one kernel to the next.
-BLOCK = 4096
-
-
-def run_blocks(pool, parts, n, work, block=BLOCK):
-    """run_chunks with each chunk walked in blocks of ``block`` rows."""
-    def chunk(lo, hi):
-        for start in range(lo, hi, block):
-            work(start, min(start + block, hi))
-    run_chunks(pool, parts, n, chunk)
-
-
 def run_chunks(pool, parts, n, work):
     """work(lo, hi) over chunks of range(n): in ``pool``'s threads when given (the
     kernels release the GIL), else in this thread. Each chunk writes only its own rows,

@@ -262,7 +262,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     screen = np.empty((nv, 4))
     sattrs = np.empty_like(attrs)
 
-    def vertices(lo, hi):   # every per-vertex pass, block by block
+    def vertices(lo, hi):   # every per-vertex pass over one share of the vertices
         geometry.project_and_code(pos, mvp, lo, hi, clip, codes, ndc)
         geometry.vertex_attributes(pos, nrm, uvs, tans, opos, vert_mat, materials, eye,
                                    view_dir, ortho, ambient, dirlights, ptlights, lay.col_d,
@@ -270,7 +270,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
                                    lay.tangent, lo, hi, attrs)
         geometry.screen_vertices(clip, attrs, bw, bh, bpersp, lo, hi, screen, sattrs)
 
-    geometry.run_blocks(pool, threads, nv, vertices)
+    geometry.run_chunks(pool, threads, nv, vertices)
     if variant.zbuffer:
         order = np.arange(faces.shape[0], dtype=np.int64)
     else:
