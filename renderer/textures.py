@@ -45,6 +45,7 @@ import numpy as np
 from numba import njit
 from PIL import Image
 
+from . import fastlog
 from .errors import ScanlineError
 
 # Wrap modes (the registry of modes: one place).
@@ -584,18 +585,31 @@ def sample_bilinear(texels, levels, textures, scales, t, level, u, v):
 
 
 @njit(cache=True, forceinline=True)
-def _lambda(w, h, dudx, dvdx, dudy, dvdy):
-    """lambda = log2(rho) for a w x h level 0 and derivatives of scaled coordinates;
-    LOD_MIN where rho is 0 or NaN. rho^2 is used where it neither overflows nor
-    underflows (log2(rho) = log2(rho^2) / 2); beyond that, hypot, which does neither."""
+def _rho2(w, h, dudx, dvdx, dudy, dvdy):
+    """rho^2: the larger squared footprint length, in texels of a w x h level 0."""
     ax = w * dudx
     ay = h * dvdx
     bx = w * dudy
     by = h * dvdy
-    rho2 = max(ax * ax + ay * ay, bx * bx + by * by)
-    if 1e-300 < rho2 < 1e300:
-        return 0.5 * math.log2(rho2)
-    rho = max(math.hypot(ax, ay), math.hypot(bx, by))
+    return max(ax * ax + ay * ay, bx * bx + by * by)
+
+
+@njit(cache=True, forceinline=True)
+def _rho2_in_range(rho2):
+    """Whether lambda = log2(rho^2) / 2 may be taken from rho^2 (no overflow or
+    underflow in forming it, and not NaN)."""
+    return 1e-300 < rho2 < 1e300
+
+
+@njit(cache=True, forceinline=True)
+def _lambda(w, h, dudx, dvdx, dudy, dvdy):
+    """lambda = log2(rho) for a w x h level 0 and derivatives of scaled coordinates;
+    LOD_MIN where rho is 0 or NaN. rho^2 is used where it neither overflows nor
+    underflows (log2(rho) = log2(rho^2) / 2); beyond that, hypot, which does neither."""
+    rho2 = _rho2(w, h, dudx, dvdx, dudy, dvdy)
+    if _rho2_in_range(rho2):
+        return 0.5 * fastlog.log2(rho2)
+    rho = max(math.hypot(w * dudx, h * dvdx), math.hypot(w * dudy, h * dvdy))
     if rho > 0.0:
         return math.log2(rho)
     return LOD_MIN
@@ -620,16 +634,12 @@ def lod(texels, levels, textures, scales, t, dudx, dvdx, dudy, dvdy):
 @njit(cache=True, forceinline=True)
 def _mip_levels(lam, count):
     """GL_LINEAR_MIPMAP_LINEAR's choice for lambda ``lam`` and ``count`` levels: (lower
-    level, weight of the next one). lambda <= 0 magnifies: (0, 0)."""
-    if not lam > 0.0 or count <= 1:
-        return 0, 0.0
-    q = count - 1
-    d = min(lam, float(q))
+    level, weight of the next one). lambda <= 0 magnifies: (0, 0); lambda >= the last
+    level q: (q, 0). Without branches (d is clamped to [0, q] first), so that a loop over
+    a span's pixels vectorises; lambda is never NaN (see _lambda)."""
+    d = max(min(lam, float(count - 1)), 0.0)
     fd = math.floor(d)
-    lo = np.int64(fd)
-    if lo >= q:
-        return q, 0.0
-    return lo, d - fd
+    return np.int64(fd), d - fd
 
 
 @njit(cache=True, forceinline=True)
@@ -646,7 +656,6 @@ def sample(texels, levels, textures, scales, t, u, v, dudx, dvdx, dudy, dvdy):
     """
     first = textures[t, TEX_FIRST_LEVEL]
     count = textures[t, TEX_N_LEVELS]
-    mode = textures[t, TEX_WRAP]
     filt = textures[t, TEX_FILTER]
     su = scales[t, 0]
     sv = scales[t, 1]
@@ -657,9 +666,19 @@ def sample(texels, levels, textures, scales, t, u, v, dudx, dvdx, dudy, dvdy):
     if filt == FILTER_TRILINEAR:
         lo, frac = _mip_levels(_lambda(w0, h0, dudx * su, dvdx * sv, dudy * su, dvdy * sv),
                                count)
-    linear = filt != FILTER_NEAREST
-    us = u * su
-    vs = v * sv
+    return sample_level(texels, levels, textures, scales, t, u, v, lo, frac)
+
+
+@njit(cache=True, forceinline=True)
+def sample_level(texels, levels, textures, scales, t, u, v, lo, frac):
+    """The colour of texture t at (u, v) from mip level ``lo`` blended with the next by
+    weight ``frac`` (trilinear; see :func:`sample`), or from level 0 (nearest, bilinear:
+    lo 0 and frac 0). Returns (r, g, b) float64."""
+    first = textures[t, TEX_FIRST_LEVEL]
+    mode = textures[t, TEX_WRAP]
+    linear = textures[t, TEX_FILTER] != FILTER_NEAREST
+    us = u * scales[t, 0]
+    vs = v * scales[t, 1]
     # One level, or two blended; a loop rather than a branch keeps the arrays on one
     # straight path (see _filter_level).
     r = 0.0
@@ -672,6 +691,41 @@ def sample(texels, levels, textures, scales, t, u, v, dudx, dvdx, dudy, dvdy):
         g += weight * cg
         b += weight * cb
     return r, g, b
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def lod_span(span, n, rd, rl, textures, levels, scales, t):
+    """The mip level and blend weight of trilinear texture t for the n pixels of a span:
+    sample()'s _mip_levels(_lambda(...)) to the same bits, in a pass with no branches and
+    no calls, which LLVM vectorises (fastlog.log2 is arithmetic).
+
+    ``span`` is a (rows, width) float64 scratch table: pixel k's derivatives du/dx, dv/dx,
+    du/dy, dv/dy are in rows rd..rd+3; its level goes to row rl (as a float) and the
+    weight of the next level to row rl + 1, for :func:`sample_level`. A pixel whose rho^2
+    is outside the range where it serves (see _lambda) is redone pixel by pixel.
+    """
+    first = textures[t, TEX_FIRST_LEVEL]
+    count = textures[t, TEX_N_LEVELS]
+    su = scales[t, 0]
+    sv = scales[t, 1]
+    w0 = float(levels[first, LEVEL_WIDTH])
+    h0 = float(levels[first, LEVEL_HEIGHT])
+    outside = 0
+    for k in range(n):
+        rho2 = _rho2(w0, h0, span[rd, k] * su, span[rd + 1, k] * sv,
+                     span[rd + 2, k] * su, span[rd + 3, k] * sv)
+        ok = _rho2_in_range(rho2)
+        outside += 0 if ok else 1
+        lo, frac = _mip_levels(0.5 * fastlog.log2(rho2 if ok else 1.0), count)
+        span[rl, k] = lo
+        span[rl + 1, k] = frac
+    if outside:
+        for k in range(n):
+            lo, frac = _mip_levels(_lambda(w0, h0, span[rd, k] * su, span[rd + 1, k] * sv,
+                                           span[rd + 2, k] * su, span[rd + 3, k] * sv),
+                                   count)
+            span[rl, k] = lo
+            span[rl + 1, k] = frac
 
 
 @njit(cache=True)

@@ -230,7 +230,8 @@ def raster_kernel(variant):
     S_VX, S_VY, S_VZ = S_W + 5, S_W + 6, S_W + 7
     S_D = S_VZ + 1   # D and S of span lighting (6 rows), then its 4 scratch rows
     S_T = S_D + 6
-    S_ROWS = S_T + 4
+    S_LOD = S_T + 4  # the texture's mip level and blend weight: textures.lod_span
+    S_ROWS = S_LOD + 2
 
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
                      tri_mat, materials, colour, depth, eye, view_dir, ortho, view_rot,
@@ -307,6 +308,10 @@ def raster_kernel(variant):
                 has_uv = NEED_UV and lo <= O_UV < hi
                 has_obj = PROCEDURAL and lo <= O_OBJ < hi
                 tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
+                # A trilinear image texture, whose level of detail long spans take a
+                # span at a time.
+                lod_span = (NEED_LOD and tex_id >= 0 and tex_table[tex_id, textures.TEX_FILTER]
+                            == textures.FILTER_TRILINEAR)
                 spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
                 bumpy_mat = BUMPY and ((NORMAL_MAP and int(mat[MAT_NORMAL_MAP]) != -1)
                                        or (BUMP_MAP and int(mat[MAT_BUMP_MAP]) != -1))
@@ -539,6 +544,9 @@ def raster_kernel(variant):
                                 if span_lit:
                                     shading.light_span(span, n, O_N, O_P, S_VX, S_D, S_T, mat,
                                                        ambient, dirlights, ptlights, NEED_POS)
+                        if NEED_LOD and lod_span:
+                            textures.lod_span(span, n, S_DUDX, S_LOD, tex_table, levels,
+                                              tex_scales, tex_id)
                     # Second, per visible pixel: lighting, texel fetches, the colour.
                     for k in range(n):
                         if ZBUF and not vis[k]:
@@ -607,7 +615,11 @@ def raster_kernel(variant):
                                         px, py, pz, nx, ny, nz, span[S_VX, k], span[S_VY, k],
                                         span[S_VZ, k], mat, ambient, dirlights, ptlights)
                         if TEXTURED and tex_id != -1:
-                            if tex_id >= 0:
+                            if NEED_LOD and lod_span and long_span:
+                                tr, tg, tb = textures.sample_level(
+                                    texels, levels, tex_table, tex_scales, tex_id, u, v,
+                                    int(span[S_LOD, k]), span[S_LOD + 1, k])
+                            elif tex_id >= 0:
                                 tr, tg, tb = textures.sample(texels, levels, tex_table,
                                                              tex_scales, tex_id, u, v,
                                                              dudx, dvdx, dudy, dvdy)

@@ -1,0 +1,100 @@
+"""renderer.fastlog.log2 against libm's, and the span level of detail against sample()."""
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+
+from renderer import fastlog
+from renderer import textures as tx
+
+
+@njit(cache=True)
+def _fast_all(xs, out):
+    for i in range(xs.size):
+        out[i] = fastlog.log2(xs[i])
+
+
+def fast(xs):
+    out = np.empty_like(xs)
+    _fast_all(xs, out)
+    return out
+
+
+def test_log2_is_within_1e_15_of_the_exact_value_over_the_normal_range():
+    rng = np.random.default_rng(5)
+    xs = np.concatenate([np.exp(rng.uniform(-690.0, 690.0, 200_000)),
+                         rng.uniform(0.5, 2.0, 100_000),          # around e = 0, the mantissa
+                         np.nextafter(math.sqrt(2.0), [0.0, 3.0]),  # the reduction's edge
+                         [1e-300, 1e300, 2.2250738585072014e-308, 1.7976931348623157e308]])
+    exact = np.log2(xs.astype(np.longdouble))
+    err = np.abs(fast(xs) - exact) / np.maximum(1.0, np.abs(exact))
+    # Relative to max(1, |log2 x|): a few units in the last place of the result.
+    assert float(err.max()) < 1e-15
+    # Near x = 1 the result is small and the error is relative to it.
+    near = rng.uniform(0.9, 1.1, 10_000)
+    rel = np.abs(fast(near) - np.log2(near.astype(np.longdouble))) / np.abs(
+        np.log2(near.astype(np.longdouble)))
+    assert float(rel.max()) < 1e-13
+
+
+def test_log2_is_exact_at_powers_of_two():
+    e = np.arange(-1022.0, 1024.0)
+    assert np.array_equal(fast(2.0 ** e), e)
+
+
+def test_log2_agrees_with_libm_to_the_last_bits_typically():
+    rng = np.random.default_rng(8)
+    xs = np.exp(rng.uniform(-50.0, 50.0, 100_000))
+    diff = np.abs(fast(xs) - np.log2(xs))
+    ulp = np.spacing(np.abs(np.log2(xs)))
+    assert float(np.max(diff / ulp)) <= 4.0
+
+
+# ----------------------------------------------------------------- lod_span against sample
+
+
+@njit(cache=True)
+def _by_span(span, n, texels, levels, textures, scales, t, out):
+    tx.lod_span(span, n, 2, 6, textures, levels, scales, t)
+    for k in range(n):
+        r, g, b = tx.sample_level(texels, levels, textures, scales, t, span[0, k],
+                                  span[1, k], int(span[6, k]), span[7, k])
+        out[0, k], out[1, k], out[2, k] = r, g, b
+
+
+@njit(cache=True)
+def _by_pixel(span, n, texels, levels, textures, scales, t, out):
+    for k in range(n):
+        r, g, b = tx.sample(texels, levels, textures, scales, t, span[0, k], span[1, k],
+                            span[2, k], span[3, k], span[4, k], span[5, k])
+        out[0, k], out[1, k], out[2, k] = r, g, b
+
+
+@pytest.mark.parametrize("shape", [(64, 64), (256, 32), (1, 8), (37, 5)])
+@pytest.mark.parametrize("wrap", ["repeat", "clamp", "mirror"])
+def test_lod_span_then_sample_level_gives_sample_bits(shape, wrap):
+    """The kernels' long spans take the level of detail a span at a time and the taps
+    per pixel; short spans call sample(). Both must give the same bits, extreme
+    derivatives (zero, NaN, inf, subnormal, beyond rho^2's range) included."""
+    rng = np.random.default_rng(sum(shape))
+    image = rng.random(shape + (3,)).astype(np.float32)
+    pack = tx.pack([tx.make_texture(image, filter="trilinear", wrap=wrap, scale=(3.0, 0.7))])
+    n = 3000
+    span = np.zeros((8, n))
+    span[0] = rng.normal(0.0, 5.0, n)
+    span[1] = rng.normal(0.0, 5.0, n)
+    span[2:6] = rng.normal(0.0, 1.0, (4, n)) * np.exp(rng.uniform(-12.0, 3.0, (4, n)))
+    span[2, :10] = [0.0, math.nan, math.inf, 1e-200, 1e200, 1e-160, 1e160, -0.0, 5e-324,
+                    1e-310]
+    span[3:6, :10] = 0.0
+    arrays = pack.arrays + (0,)
+    want = np.zeros((3, n))
+    got = np.zeros((3, n))
+    _by_pixel(span, n, *arrays, want)
+    _by_span(span, n, *arrays, got)
+    assert np.array_equal(want.view(np.int64), got.view(np.int64))
+    # The levels used span the pyramid: the test reaches blends, level 0 and the last.
+    levels = span[6]
+    assert levels.min() == 0 and levels.max() == pack.textures[0, tx.TEX_N_LEVELS] - 1
+    assert np.count_nonzero((span[7] > 0.0) & (span[7] < 1.0)) > n // 4
