@@ -95,6 +95,43 @@ def normalize3(x, y, z):
     return x * inv, y * inv, z * inv
 
 
+#: A shininess that is a whole number from 1 to this is raised by repeated squaring (at
+#: most 2 log2(n) products, a relative error below 1e-13) instead of pow, a libm call that
+#: keeps the span loops scalar and costs more than the rest of a light's specular term.
+MAX_WHOLE_SHININESS = 1024.0
+
+
+@njit(cache=True, forceinline=True)
+def _whole(shininess):
+    """Whether ``shininess`` is raised by repeated squaring (see MAX_WHOLE_SHININESS)."""
+    return 1.0 <= shininess <= MAX_WHOLE_SHININESS and shininess == np.floor(shininess)
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def _whole_power(x, n):
+    """x^n for a whole n >= 1 by repeated squaring, low bit first: the products that
+    light_span's passes make, in the same order."""
+    acc = 1.0
+    base = x
+    m = n
+    while m > 0:
+        if m & 1:
+            acc *= base
+        m >>= 1
+        if m > 0:
+            base *= base
+    return acc
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def specular_power(x, shininess):
+    """x^shininess for x >= 0 (or NaN): repeated squaring for a whole shininess up to
+    MAX_WHOLE_SHININESS, pow otherwise."""
+    if _whole(shininess):
+        return _whole_power(x, np.int64(shininess))
+    return x ** shininess
+
+
 @njit(cache=True, forceinline=True, error_model="numpy")
 def _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular):
     """Diffuse factor max(N.L, 0) and specular factor max(R.V, 0)^shininess of one light."""
@@ -110,7 +147,7 @@ def _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular):
         if rdv <= 0.0:  # max(rdv, 0)^shininess without the pow: 0, or 0^0 = 1
             spec = 1.0 if shininess == 0.0 else 0.0
         else:  # NaN too, as before
-            spec = max(rdv, 0.0) ** shininess
+            spec = specular_power(max(rdv, 0.0), shininess)
     return ndl, spec
 
 
@@ -183,6 +220,8 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
     shininess = mat[MAT_SHININESS]
     want_specular = ksr > 0.0 or ksg > 0.0 or ksb > 0.0
     zero_pow = 1.0 if shininess == 0.0 else 0.0  # max(R.V, 0)^shininess where R.V <= 0
+    whole = _whole(shininess)
+    power = np.int64(shininess) if whole else 0
     a0 = ambient[0] * mat[MAT_AMBIENT]
     a1 = ambient[1] * mat[MAT_AMBIENT + 1]
     a2 = ambient[2] * mat[MAT_AMBIENT + 2]
@@ -232,16 +271,34 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
             span[rt, k] = 0.0 if off else ndl
             span[rt + 1, k] = rdv
             span[rt + 2, k] = 0.0 if (off or not want_specular) else 1.0
-        # Pass 2: the specular factor max(R.V, 0)^shininess where there is one (the pow
-        # is a call: in a loop of its own, the other loops stay free of it).
-        for k in range(n):
-            rdv = span[rt + 1, k]
-            if span[rt + 2, k] == 0.0:
-                span[rt + 1, k] = 0.0
-            elif rdv <= 0.0:
-                span[rt + 1, k] = zero_pow
-            else:  # NaN too, as in _one_light
-                span[rt + 1, k] = max(rdv, 0.0) ** shininess
+        # Pass 2: the specular factor max(R.V, 0)^shininess where there is one. A whole
+        # shininess: _whole_power's products, a pass each over the span (row rt + 1 the
+        # product, rt + 2 the squared base). Otherwise pow, a call: in a loop of its own,
+        # the other loops stay free of it.
+        if whole:
+            for k in range(n):
+                rdv = span[rt + 1, k]
+                off = span[rt + 2, k] == 0.0 or rdv <= 0.0  # zero_pow is 0 here
+                span[rt + 1, k] = 1.0
+                span[rt + 2, k] = 0.0 if off else max(rdv, 0.0)
+            m = power
+            while m > 0:
+                if m & 1:
+                    for k in range(n):
+                        span[rt + 1, k] *= span[rt + 2, k]
+                m >>= 1
+                if m > 0:
+                    for k in range(n):
+                        span[rt + 2, k] *= span[rt + 2, k]
+        else:
+            for k in range(n):
+                rdv = span[rt + 1, k]
+                if span[rt + 2, k] == 0.0:
+                    span[rt + 1, k] = 0.0
+                elif rdv <= 0.0:
+                    span[rt + 1, k] = zero_pow
+                else:  # NaN too, as in _one_light
+                    span[rt + 1, k] = max(rdv, 0.0) ** shininess
         # Pass 3: the sums.
         if point:
             for k in range(n):

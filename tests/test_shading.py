@@ -447,7 +447,7 @@ def test_scene_material_defaults_reach_the_pixels():
     assert_pixel(img[4, 4], np.full(3, 0.1 * 0.8 + 0.5 * 0.8))
 
 
-@pytest.mark.parametrize("shininess", [0.0, 1.0, 32.0, 7.5])
+@pytest.mark.parametrize("shininess", [0.0, 1.0, 3.0, 32.0, 48.0, 1024.0, 1025.0, 7.5])
 @pytest.mark.parametrize("specular", [0.0, 0.6])
 def test_light_span_is_light_terms_to_the_bit(shininess, specular):
     """The span-at-a-time lighting of the raster kernels gives each pixel exactly what
@@ -474,3 +474,18 @@ def test_light_span_is_light_terms_to_the_bit(shininess, specular):
             p = span[rp:rp + 3, k] if need_pos else np.zeros(3)
             want = terms(p, span[rn:rn + 3, k], span[rv:rv + 3, k], row, ambient, dirl, ptl)
             np.testing.assert_array_equal(span[rd:rd + 6, k], want, err_msg=f"pixel {k}")
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 32, 48, 127, 1000, 1024])
+def test_whole_shininess_by_squaring_is_pow_within_1e_13(n):
+    """A whole shininess is raised by repeated squaring: within 1e-13 relative of pow
+    over (0, 1], and exactly pow's 0 and 1 at the ends."""
+    xs = np.concatenate([np.linspace(0.0, 1.0, 2001), np.random.default_rng(n).random(500)])
+    got = np.array([shading.specular_power(x, float(n)) for x in xs])
+    want = xs ** float(n)
+    np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-300)
+    assert shading.specular_power(0.0, float(n)) == 0.0
+    assert shading.specular_power(1.0, float(n)) == 1.0
+    # Beyond MAX_WHOLE_SHININESS, and for fractions, it is pow itself.
+    for s in (1025.0, 7.5, 0.5):
+        assert shading.specular_power(0.75, s) == 0.75 ** s
