@@ -222,28 +222,38 @@ def vertex_codes(clip, lo, hi, codes, ndc):
 @njit(cache=True, nogil=True)
 def classify_faces(faces, codes, ndc, cull, lo, hi, cls, counts):
     """cls[f] for the faces [lo, hi): 0 culled, 1 drawn as is, 2 needs clipping; adds the
-    outcomes to counts (CLS_* indices). Each face only reads its vertices' codes."""
+    outcomes to counts (CLS_* indices). Each face only reads its vertices' codes.
+
+    The outcomes are counted in locals and added to ``counts`` once: the threads' rows
+    of counts share a cache line, and an increment per face there would bounce it
+    between the cores (it made this pass twice as slow per face on two threads)."""
+    n_frustum = n_clip = n_degenerate = n_backface = n_keep = 0
     for f in range(lo, hi):
         i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
         c0, c1, c2 = codes[i0], codes[i1], codes[i2]
         cls[f] = 0
         if (c0 & c1 & c2 & FRUSTUM_BITS) != 0:
-            counts[CLS_FRUSTUM] += 1
+            n_frustum += 1
             continue
         if ((c0 | c1 | c2) >> GUARD_SHIFT) != 0:
             cls[f] = 2
-            counts[CLS_CLIP] += 1
+            n_clip += 1
             continue
         x0, y0 = ndc[i0, 0], ndc[i0, 1]
         area2 = ((ndc[i1, 0] - x0) * (ndc[i2, 1] - y0)
                  - (ndc[i2, 0] - x0) * (ndc[i1, 1] - y0))
         if area2 == 0.0:
-            counts[CLS_DEGENERATE] += 1
+            n_degenerate += 1
         elif not _keep(area2, cull):
-            counts[CLS_BACKFACE] += 1
+            n_backface += 1
         else:
             cls[f] = 1
-            counts[CLS_KEEP] += 1
+            n_keep += 1
+    counts[CLS_FRUSTUM] += n_frustum
+    counts[CLS_CLIP] += n_clip
+    counts[CLS_DEGENERATE] += n_degenerate
+    counts[CLS_BACKFACE] += n_backface
+    counts[CLS_KEEP] += n_keep
 
 
 @functools.lru_cache(maxsize=None)
@@ -268,6 +278,8 @@ def emit_kernel(HAS_FLAT, HAS_CONST=True):
         poly = np.zeros((_MAX_POLY, 4 + na))
         work = np.zeros((_MAX_POLY, 4 + na))
         t_first, k_first = nt, nk
+        # Counted in locals, added to ``stats`` once (see classify_faces).
+        n_away = n_degenerate = n_backface = n_made = 0
         for oi in range(lo, hi):
             f = order[oi]
             kind = cls[f]
@@ -333,7 +345,7 @@ def emit_kernel(HAS_FLAT, HAS_CONST=True):
                     for e in range(4 + na):
                         poly[a, e] = work[a, e]
             if n < 3:
-                stats[STAT_CLIPPED_AWAY] += 1
+                n_away += 1
                 continue
             # Winding of the whole clipped polygon (shoelace), for backface culling.
             area2 = 0.0
@@ -343,10 +355,10 @@ def emit_kernel(HAS_FLAT, HAS_CONST=True):
                 xb, yb = poly[b, 0] / poly[b, 3], poly[b, 1] / poly[b, 3]
                 area2 += xa * yb - xb * ya
             if area2 == 0.0:
-                stats[STAT_DEGENERATE] += 1
+                n_degenerate += 1
                 continue
             if not _keep(area2, cull):
-                stats[STAT_BACKFACE] += 1
+                n_backface += 1
                 continue
             base = nk
             for a in range(n):
@@ -364,7 +376,11 @@ def emit_kernel(HAS_FLAT, HAS_CONST=True):
                     tri_colour[nt, 3], tri_colour[nt, 4], tri_colour[nt, 5] = sr, sg, sb
                 tri_mat[nt] = m
                 nt += 1
-                stats[STAT_FROM_CLIP] += 1
+                n_made += 1
+        stats[STAT_CLIPPED_AWAY] += n_away
+        stats[STAT_DEGENERATE] += n_degenerate
+        stats[STAT_BACKFACE] += n_backface
+        stats[STAT_FROM_CLIP] += n_made
         stats[STAT_DRAWN] += nt - t_first
         return nt - t_first, nk - k_first
 
@@ -487,9 +503,16 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
 
 @njit(cache=True, nogil=True)
 def count_kinds(order, cls, lo, hi, out):
-    """out[c] = the number of faces order[lo:hi] with cls c (0, 1, 2)."""
+    """out[c] += the number of faces order[lo:hi] with cls c (0, 1, 2), counted in locals
+    (see classify_faces)."""
+    n1 = n2 = 0
     for oi in range(lo, hi):
-        out[cls[order[oi]]] += 1
+        c = cls[order[oi]]
+        n1 += 1 if c == 1 else 0
+        n2 += 1 if c == 2 else 0
+    out[0] += (hi - lo) - n1 - n2
+    out[1] += n1
+    out[2] += n2
 
 
 @functools.lru_cache(maxsize=None)
