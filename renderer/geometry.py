@@ -397,6 +397,11 @@ def chunks(n, parts):
     return list(zip(edges[:-1], edges[1:]))
 
 
+def _fresh(name, shape, dtype):
+    """np.empty with a Workspace.empty signature: a new array each call."""
+    return np.empty(shape, dtype)
+
+
 def run_chunks(pool, parts, n, work):
     """work(lo, hi) over chunks of range(n): in ``pool``'s threads when given (the
     kernels release the GIL), else in this thread. Each chunk writes only its own rows,
@@ -411,7 +416,7 @@ def run_chunks(pool, parts, n, work):
 
 def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye, view_dir,
                   ortho, ambient, dirlights, ptlights, has_flat, pool=None, parts=1,
-                  codes=None, ndc=None, has_const=True, order_is_faces=False):
+                  codes=None, ndc=None, has_const=True, order_is_faces=False, empty=None):
     """Cull and clip every face; returns the triangles that reach the rasteriser.
 
     clip      : (V, 4) float64 clip-space vertices;  attrs : (V, A) float64 attributes
@@ -423,6 +428,8 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     has_const   : some material is flat or unlit, so triangles need tri_colour (else it
                   comes back with no rows and is never written)
     order_is_faces : ``order`` is 0, 1, 2, ... (the z-buffer's): no pass to count it
+    empty       : empty(name, shape, dtype) for the scratch and result arrays (a
+                  Workspace's, see renderer/workspace.py); np.empty's by default
 
     Returns tris (T, 3) int32 indexing the vertex list ``clip`` followed by ``new_clip``,
     tri_colour (T, 6) float32 (the light D and S of flat triangles, the colour of unlit
@@ -430,11 +437,13 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     counters (8,) int64.
     """
     nv, nf = clip.shape[0], faces.shape[0]
+    if empty is None:
+        empty = _fresh
     if codes is None:
         codes = np.empty(nv, np.int32)
         ndc = np.empty((nv, 2))
         run_chunks(pool, parts, nv, lambda lo, hi: vertex_codes(clip, lo, hi, codes, ndc))
-    cls = np.empty(nf, np.int8)
+    cls = empty("cls", nf, np.int8)
     pieces = chunks(nf, parts if pool is not None else 1)
     counts = np.zeros((len(pieces), 5), np.int64)
 
@@ -469,11 +478,11 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     k_cap = clipped * _MAX_POLY
     t_off = np.concatenate([[0], np.cumsum(t_cap)])
     k_off = np.concatenate([[0], np.cumsum(k_cap)])
-    tris = np.empty((t_off[-1], 3), np.int32)
-    tri_colour = np.empty((t_off[-1] if has_const else 0, 6), np.float32)
-    tri_mat = np.empty(t_off[-1], np.int32)
-    new_clip = np.empty((k_off[-1], 4))
-    new_attrs = np.empty((k_off[-1], attrs.shape[1]))
+    tris = empty("tris", (t_off[-1], 3), np.int32)
+    tri_colour = empty("tri_colour", (t_off[-1] if has_const else 0, 6), np.float32)
+    tri_mat = empty("tri_mat", t_off[-1], np.int32)
+    new_clip = empty("new_clip", (k_off[-1], 4), np.float64)
+    new_attrs = empty("new_attrs", (k_off[-1], attrs.shape[1]), np.float64)
     written = np.zeros((len(pieces), 2), np.int64)
     emit = emit_kernel(bool(has_flat), bool(has_const))
 

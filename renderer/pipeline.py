@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from . import (geometry, lightmaps, procedural, shading, tangents, textures, transforms,
-               variants)
+               variants, workspace)
 from .raster import bands, resolve, scanline
 
 
@@ -222,10 +222,11 @@ def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE):
     threads = max(1, threads or default_threads())
     pool = ThreadPoolExecutor(threads) if threads > 1 else None
     try:
-        image, counters, counts, seconds = _render(scene, variant, view, proj, eye, view_dir,
-                                                   ortho, ambient, dirlights, ptlights,
-                                                   materials, threads, pool, t0,
-                                                   np.dtype(sample_dtype))
+        with workspace.borrowed() as ws:
+            image, counters, counts, seconds = _render(scene, variant, view, proj, eye,
+                                                       view_dir, ortho, ambient, dirlights,
+                                                       ptlights, materials, threads, pool, t0,
+                                                       np.dtype(sample_dtype), ws)
     finally:
         if pool is not None:
             pool.shutdown()
@@ -239,8 +240,9 @@ def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE):
 
 
 def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights, ptlights,
-            materials, threads, pool, t0, sample_dtype):
-    """The stages of render: (image, geometry counters, raster counts, seconds)."""
+            materials, threads, pool, t0, sample_dtype, ws):
+    """The stages of render: (image, geometry counters, raster counts, seconds). The
+    scratch arrays come from workspace ``ws``; the image is a new array."""
     s = scene.render.samples
     width, height = scene.image.width, scene.image.height
     bw, bh = width * s, height * s
@@ -255,12 +257,12 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     mvp = proj @ view
     lay = variant.layout()
     bpersp = variant.perspective_correct
-    clip = np.empty((nv, 4))
-    attrs = np.empty((nv, lay.size))
-    codes = np.empty(nv, np.int32)
-    ndc = np.empty((nv, 2))
-    screen = np.empty((nv, 4))
-    sattrs = np.empty_like(attrs)
+    clip = ws.empty("clip", (nv, 4))
+    attrs = ws.empty("attrs", (nv, lay.size))
+    codes = ws.empty("codes", nv, np.int32)
+    ndc = ws.empty("ndc", (nv, 2))
+    screen = ws.empty("screen", (nv, 4))
+    sattrs = ws.empty("sattrs", (nv, lay.size))
 
     def vertices(lo, hi):   # every per-vertex pass over one share of the vertices
         geometry.project_and_code(pos, mvp, lo, hi, clip, codes, ndc)
@@ -272,7 +274,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
 
     geometry.run_chunks(pool, threads, nv, vertices)
     if variant.zbuffer:
-        order = np.arange(faces.shape[0], dtype=np.int64)
+        order = ws.iota(faces.shape[0])
     else:
         # Painter's algorithm: eye-space depth of each centroid, farthest first, stably.
         centroid = pos[faces].mean(axis=1)
@@ -283,7 +285,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         geometry.CULL_MODES[scene.render.cull], eye, view_dir, ortho, ambient, dirlights,
         ptlights, variant.has_flat, pool, threads, codes, ndc,
         bool(np.isin(materials[:, shading.MAT_MODE], (shading.FLAT, shading.UNLIT)).any()),
-        variant.zbuffer)
+        variant.zbuffer, ws.empty)
     nk = new_clip.shape[0]
     if nk:   # the vertices made by clipping go after the others
         new_screen = np.empty((nk, 4))
@@ -294,9 +296,9 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         sattrs = np.concatenate([sattrs, new_sattrs])
     t1 = time.perf_counter()
 
-    band_start, band_tris = bands.bin_triangles(screen, tris, bh, pool, threads)
-    colour = np.empty((bh, bw, 3), sample_dtype)   # cleared band by band in the threads
-    depth = np.empty((bh, bw)) if variant.zbuffer else np.zeros((1, 1))
+    band_start, band_tris = bands.bin_triangles(screen, tris, bh, pool, threads, ws.empty)
+    colour = ws.empty("colour", (bh, bw, 3), sample_dtype)   # cleared band by band in the threads
+    depth = ws.empty("depth", (bh, bw)) if variant.zbuffer else np.zeros((1, 1))
     background = np.asarray(scene.image.background, dtype=np.float64)
     image = np.empty((height, width, 3), np.uint8)
     t2 = time.perf_counter()

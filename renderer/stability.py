@@ -265,7 +265,8 @@ _CAPTURE_LOCK = threading.Lock()
 
 class _Recorder:
     """Stands in for a module of the pipeline's (``bands``, ``resolve``): records the
-    arguments of one function, then calls the real one."""
+    arguments of one function, then calls the real one. Arrays are recorded as copies:
+    the pipeline's scratch arrays live in a workspace that the next render reuses."""
 
     def __init__(self, module, name, record):
         self._module, self._name, self._record = module, name, record
@@ -276,7 +277,8 @@ class _Recorder:
             return real
 
         def recorded(*args):
-            self._record.append(args)
+            self._record.append(tuple(a.copy() if isinstance(a, np.ndarray) else a
+                                      for a in args))
             return real(*args)
 
         return recorded

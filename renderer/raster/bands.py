@@ -12,20 +12,24 @@ from numba import njit
 from ..tolerances import BAND_ROWS
 
 
-def bin_triangles(screen, tris, height, pool=None, parts=1):
+def bin_triangles(screen, tris, height, pool=None, parts=1, empty=None):
     """Band lists of the triangles, in drawing order.
 
     screen : (N, 4) float64 window-space vertices (y in column 1)
     tris   : (T, 3) int32
     pool, parts : threads to share the work (a ThreadPoolExecutor and how many), or None
+    empty  : empty(name, shape, dtype) for the arrays (a Workspace's); np.empty's if None
     Returns band_start (NB + 1,) int64 and band_tris (S,) int32, band b's triangles
     being band_tris[band_start[b]:band_start[b + 1]]. The lists do not depend on the
     number of threads: each thread fills whole bands, from every triangle in order.
     """
     nb = (height + BAND_ROWS - 1) // BAND_ROWS
     nt = tris.shape[0]
-    first = np.empty(nt, np.int32)
-    last = np.empty(nt, np.int32)
+    if empty is None:
+        def empty(name, shape, dtype):
+            return np.empty(shape, dtype)
+    first = empty("band_first", nt, np.int32)
+    last = empty("band_last", nt, np.int32)
     counts = np.zeros(nb + 1, np.int64)
     parts = max(1, min(parts if pool is not None else 1, nb))
     tri_cuts = [nt * k // parts for k in range(parts + 1)]
@@ -40,7 +44,7 @@ def bin_triangles(screen, tris, height, pool=None, parts=1):
     run(lambda k: band_spans(screen, tris, height, tri_cuts[k], tri_cuts[k + 1], first, last))
     run(lambda k: count_bands(first, last, band_cuts[k], band_cuts[k + 1], counts))
     np.cumsum(counts, out=counts)
-    band_tris = np.empty(counts[nb], np.int32)
+    band_tris = empty("band_tris", counts[nb], np.int32)
     run(lambda k: fill_bands(first, last, band_cuts[k], band_cuts[k + 1], counts, band_tris))
     return counts, band_tris
 
