@@ -310,10 +310,9 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
 
     def draw(k):
         own = np.arange(k, n_bands, workers, dtype=np.int64)
-        scanline.clear_bands(own, colour, depth, background, variant.zbuffer)
         kernel(own, band_start, band_tris, screen, sattrs, tris, tri_colour, tri_mat,
-               materials, colour, depth, eye, view_dir, ortho, view_rot, ambient, dirlights,
-               ptlights, *pack.arrays, proc, counts[k])
+               materials, colour, depth, True, background, eye, view_dir, ortho, view_rot,
+               ambient, dirlights, ptlights, *pack.arrays, proc, counts[k])
 
     def output(k):
         rows = np.linspace(0, height, workers + 1).astype(np.int64)

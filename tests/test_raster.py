@@ -65,7 +65,8 @@ def draw(xy, tris, width, height, *, z=None, colours=None, zbuf=False, persp=Tru
     kernel = scanline.raster_kernel(variant)
     no_textures = textures.pack([]).arrays
     kernel(order, start, lists, screen, sattrs, tris, tri_colour, np.zeros(nt, np.int32),
-           material_rows(mode), buffer, depth, np.zeros(3), np.array([0.0, 0.0, 1.0]), False,
+           material_rows(mode), buffer, depth, False, np.zeros(3), np.zeros(3),
+           np.array([0.0, 0.0, 1.0]), False,
            np.identity(3), np.zeros(3), np.zeros((0, 6)), np.zeros((0, 9)), *no_textures,
            np.zeros((0, procedural.PARAMS_SIZE)), counts)
     return buffer, depth, counts

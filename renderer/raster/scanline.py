@@ -66,28 +66,32 @@ def first_centre_at_or_after(v):
     """The smallest integer n with n + 0.5 >= v: the first pixel row (or column) whose
     centre is not before coordinate v. ceil(v - 0.5) up to its rounding, then made exact
     by comparing with the centre itself (n + 0.5 is exact)."""
-    n = int(math.ceil(v - 0.5))
+    n = np.ceil(v - 0.5)   # a float: one conversion to int at the end, not a round trip
     if n - 0.5 >= v:
-        n -= 1
+        n -= 1.0
     elif n + 0.5 < v:
-        n += 1
-    return n
+        n += 1.0
+    return int(n)
 
 
 @njit(cache=True, nogil=True)
-def clear_bands(bands, colour, depth, background, zbuffer):
-    """Clear the rows of each band in ``bands``: colour to ``background`` (3,) float64,
-    depth (when ``zbuffer``) to +inf. Run by each thread on its own bands before it
-    draws them, so clearing is parallel and leaves the rows in cache."""
+def clear_band(b, colour, depth, background, zbuffer):
+    """Clear the rows of band b: colour to ``background`` (3,) float64, depth (when
+    ``zbuffer``) to +inf. The raster kernel clears each band just before it draws it,
+    so the clearing is parallel and the band's rows (0.6 MB at 1920 wide) are still in
+    the core's cache when its triangles test and write them."""
     height, width = colour.shape[0], colour.shape[1]
-    for b in bands:
-        for j in range(b * BAND_ROWS, min((b + 1) * BAND_ROWS, height)):
+    r, g, bl = background[0], background[1], background[2]
+    for j in range(b * BAND_ROWS, min((b + 1) * BAND_ROWS, height)):
+        row = colour[j]
+        for i in range(width):
+            row[i, 0] = r
+            row[i, 1] = g
+            row[i, 2] = bl
+        if zbuffer:
+            drow = depth[j]
             for i in range(width):
-                colour[j, i, 0] = background[0]
-                colour[j, i, 1] = background[1]
-                colour[j, i, 2] = background[2]
-                if zbuffer:
-                    depth[j, i] = np.inf
+                drow[i] = np.inf
 
 
 @njit(cache=True)
@@ -234,10 +238,11 @@ def raster_kernel(variant):
     S_ROWS = S_LOD + 2
 
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
-                     tri_mat, materials, colour, depth, eye, view_dir, ortho, view_rot,
-                     ambient, dirlights, ptlights, texels, levels, tex_table, tex_scales,
-                     proc, counts):
-        """Draw the triangles of each band in ``bands``, in their listed (drawing) order.
+                     tri_mat, materials, colour, depth, clear, background, eye, view_dir,
+                     ortho, view_rot, ambient, dirlights, ptlights, texels, levels, tex_table,
+                     tex_scales, proc, counts):
+        """Draw the triangles of each band in ``bands``, in their listed (drawing) order,
+        after clearing the band if ``clear`` (see clear_band).
 
         bands      : (B,) int64 band indices (band b = rows [b * BAND_ROWS, (b+1) * BAND_ROWS))
         band_start : (NB + 1,) int64 offsets into band_tris;  band_tris : (S,) int32
@@ -246,6 +251,8 @@ def raster_kernel(variant):
                      (perspective) or as they are (affine)
         tris       : (T, 3) int32;  tri_colour : (T, 6) float32 D and S;  tri_mat : (T,) int32
         colour     : (H, W, 3) float32, written;  depth : (H, W) float64 (unused without ZBUF)
+        clear      : clear each band's rows first (else draw over what the buffers hold)
+        background : (3,) float64, the colour the rows are cleared to
         view_rot   : (3, 3) float64 world to view rotation (for phong maps and matcaps)
         texels, levels, tex_table, tex_scales : the scene's TexturePack arrays
         proc       : (P, procedural.PARAMS_SIZE) float64 procedural texture rows; a map
@@ -271,6 +278,8 @@ def raster_kernel(variant):
         last_mat = 0
         mat = materials[0]
         for b in bands:
+            if clear:
+                clear_band(b, colour, depth, background, ZBUF)
             y0 = b * BAND_ROWS
             y1 = min(y0 + BAND_ROWS, height)
             for s in range(band_start[b], band_start[b + 1]):
