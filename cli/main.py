@@ -72,11 +72,14 @@ def render(scene, output, width, height, samples, sets, threads, stats):
     start = time.perf_counter()
     loaded = scene_mod.load_scene(scene, _overrides(width, height, samples, sets))
     images.check_output_path(output)
-    from renderer import pipeline, variants
+    from renderer import pipeline, precompile, variants
 
     variant = variants.variant_for(loaded)
     images.check_image_size(loaded.image.width, loaded.image.height, loaded.render.samples,
                             pipeline.buffer_bytes_per_sample(variant))
+    # With an empty kernel cache: the raster kernel compiles in a second process while
+    # this one compiles the geometry stage.
+    precompile.start(variant)
     loaded_at = time.perf_counter()
     record = pipeline.RenderStats() if stats else None
     image = pipeline.render(loaded, threads=threads, stats=record)

@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import (geometry, lightmaps, procedural, shading, tangents, textures, transforms,
-               variants, workspace)
+from . import (geometry, lightmaps, precompile, procedural, shading, tangents, textures,
+               transforms, variants, workspace)
 from .raster import bands, resolve, scanline
 
 
@@ -306,6 +306,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     n_bands = band_start.shape[0] - 1
     workers = max(1, min(threads, n_bands))
     counts = np.zeros((workers, 2), np.int64)
+    precompile.wait(variant)   # a child compiling this kernel (see precompile.py), if any
     kernel = scanline.raster_kernel(variant)
 
     def draw(k):

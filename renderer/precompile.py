@@ -1,0 +1,117 @@
+"""Compiling a scene's raster kernel in a second process while this one compiles the rest.
+
+With an empty kernel cache, a first render spends most of its time compiling: the raster
+kernel variant alone is over half of it, and Numba compiles one function at a time in
+a process (its compiler holds a lock). So ``scanline render`` starts a child process
+that compiles the scene's raster kernel variant into the on-disk cache, while the
+parent compiles and runs the geometry stage; the parent waits for the child just before
+it rasterises, and loads the kernel from the cache. If the child fails, or there is no
+second core or no writable cache, nothing changes: the parent compiles the kernel itself.
+
+The child compiles by calling the kernel on arrays of exactly the types the pipeline
+passes (:func:`raster_arguments`), and no bands, so it draws nothing; the test suite
+checks that the parent then finds the kernel in the cache instead of compiling it.
+"""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+#: The parent gives up waiting for the child after this many seconds (and compiles the
+#: kernel itself).
+WAIT_SECONDS = 600
+
+_pending = {}
+
+
+def raster_arguments(variant, sample_dtype=np.float32):
+    """Arguments for scanline.raster_kernel(variant) with the types pipeline._render
+    gives it, and no bands: a call compiles the kernel and draws nothing."""
+    from . import procedural, shading, textures
+
+    lay = variant.layout()
+    f64 = np.float64
+    return (np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(0, np.int32),
+            np.zeros((0, 4), f64), np.zeros((0, lay.size), f64), np.zeros((0, 3), np.int32),
+            np.zeros((0, 6), np.float32), np.zeros(0, np.int32),
+            np.zeros((1, shading.MAT_SIZE), f64), np.zeros((1, 1, 3), sample_dtype),
+            np.zeros((1, 1), f64), True, np.zeros(3, f64), np.zeros(3, f64),
+            np.zeros(3, f64), False, np.identity(3), np.zeros(3, f64), np.zeros((0, 6), f64),
+            np.zeros((0, 9), f64), *textures.pack([]).arrays,
+            np.zeros((0, procedural.PARAMS_SIZE), f64), np.zeros(2, np.int64))
+
+
+def _cached(kernel):
+    """Whether Numba's cache holds an index for ``kernel`` (then a child would only load
+    it). Also False where the kernel cannot be cached at all (see start)."""
+    path = kernel.stats.cache_path
+    if not path:
+        return False
+    name = kernel.py_func.__qualname__
+    return any(Path(path).glob(f"*.{name}-*.nbi"))
+
+
+def _can_cache(kernel):
+    path = kernel.stats.cache_path
+    return bool(path) and os.access(path if os.path.isdir(path) else os.path.dirname(path),
+                                    os.W_OK)
+
+
+def _cores():
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
+        os.cpu_count() or 1)
+
+
+def start(variant):
+    """Start compiling ``variant``'s raster kernel in a child process, unless it is cached
+    already, cannot be cached, or there is no second core. Returns whether a child was
+    started; :func:`wait` (which the pipeline calls before it rasterises) joins it."""
+    from .raster import scanline
+
+    if variant in _pending or _cores() < 2:
+        return False
+    kernel = scanline.raster_kernel(variant)
+    if _cached(kernel) or not _can_cache(kernel):
+        return False
+    root = Path(__file__).resolve().parents[1]
+    try:
+        child = subprocess.Popen(
+            [sys.executable, "-m", "renderer.precompile", json.dumps(list(variant))],
+            cwd=root, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL)
+    except OSError:
+        return False
+    _pending[variant] = child
+    return True
+
+
+def wait(variant):
+    """Join the child compiling ``variant``'s raster kernel, if one was started; the
+    kernel is then in the cache (or, if the child failed, compiles on first call)."""
+    child = _pending.pop(variant, None)
+    if child is None:
+        return
+    try:
+        child.wait(timeout=WAIT_SECONDS)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.wait()
+
+
+def main(argv=None):
+    """The child: compile the raster kernel of the variant given as a JSON list."""
+    from . import variants
+    from .raster import scanline
+
+    argv = sys.argv[1:] if argv is None else argv
+    variant = variants.Variant(*json.loads(argv[0]))
+    kernel = scanline.raster_kernel(variant)
+    kernel(*raster_arguments(variant))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
