@@ -16,7 +16,8 @@ In that process:
    ``baseline_rss_mb`` is the same figure before the scene was loaded); and
    ``tracemalloc_peak_mb``, the peak of what ``tracemalloc`` sees during one more warm
    render: Python objects and NumPy buffers, those the compiled kernels allocate
-   included (Numba's runtime allocates through Python's allocator);
+   included (Numba's runtime allocates through Python's allocator), with the render's
+   workspace dropped first so that its scratch arrays count (renderer/workspace.py);
 4. unless told not to, the same scene with ``benchmarks.opengl.GLRenderer`` (Mesa
    llvmpipe): its median frame over the same number of frames (``GLRenderer.render``'s
    ``last_seconds``: clear, draw and glFinish, no upload or shader compile; ours is the
@@ -179,6 +180,9 @@ def measure(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True):
         shaded_pixels_per_s=counts.get("pixels shaded", 0) / median,
         peak_rss_mb=_maxrss_bytes() / MB, baseline_rss_mb=baseline / MB,
     )
+    from renderer import workspace
+
+    workspace.release()   # so that the scratch arrays are allocated, and seen, again
     tracemalloc.start()
     try:
         renderer.render(scene, threads=threads)
