@@ -180,6 +180,19 @@ def _code(x, y, z, w):
     return code
 
 
+@njit(cache=True, forceinline=True)
+def _store_code(x, y, z, w, i, codes, ndc):
+    """Vertex i's code (see _code) into codes[i], and its NDC x, y into ndc[i] (zeros
+    when w <= 0, so that no face divides by its w)."""
+    codes[i] = _code(x, y, z, w)
+    if w > 0.0:
+        ndc[i, 0] = x / w
+        ndc[i, 1] = y / w
+    else:
+        ndc[i, 0] = 0.0
+        ndc[i, 1] = 0.0
+
+
 @njit(cache=True, nogil=True)
 def project_and_code(pos, mvp, lo, hi, clip, codes, ndc):
     """project_vertices then vertex_codes, one vertex at a time in registers (one pass
@@ -191,13 +204,7 @@ def project_and_code(pos, mvp, lo, hi, clip, codes, ndc):
         z = mvp[2, 0] * px + mvp[2, 1] * py + mvp[2, 2] * pz + mvp[2, 3]
         w = mvp[3, 0] * px + mvp[3, 1] * py + mvp[3, 2] * pz + mvp[3, 3]
         clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3] = x, y, z, w
-        codes[i] = _code(x, y, z, w)
-        if w > 0.0:
-            ndc[i, 0] = x / w
-            ndc[i, 1] = y / w
-        else:
-            ndc[i, 0] = 0.0
-            ndc[i, 1] = 0.0
+        _store_code(x, y, z, w, i, codes, ndc)
 
 
 @njit(cache=True, nogil=True)
@@ -210,13 +217,7 @@ def vertex_codes(clip, lo, hi, codes, ndc):
     contend for."""
     for i in range(lo, hi):
         x, y, z, w = clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3]
-        codes[i] = _code(x, y, z, w)
-        if w > 0.0:
-            ndc[i, 0] = x / w
-            ndc[i, 1] = y / w
-        else:
-            ndc[i, 0] = 0.0
-            ndc[i, 1] = 0.0
+        _store_code(x, y, z, w, i, codes, ndc)
 
 
 @njit(cache=True, nogil=True)

@@ -615,6 +615,15 @@ def _lambda(w, h, dudx, dvdx, dudy, dvdy):
     return LOD_MIN
 
 
+@njit(cache=True, forceinline=True)
+def _lod_inputs(levels, textures, scales, t):
+    """What the level of detail of texture t takes besides the derivatives: its number
+    of levels, its scale (su, sv) and the size (w0, h0) of its level 0, as floats."""
+    first = textures[t, TEX_FIRST_LEVEL]
+    return (textures[t, TEX_N_LEVELS], scales[t, 0], scales[t, 1],
+            float(levels[first, LEVEL_WIDTH]), float(levels[first, LEVEL_HEIGHT]))
+
+
 @njit(cache=True)
 def lod(texels, levels, textures, scales, t, dudx, dvdx, dudy, dvdy):
     """Level of detail lambda = log2(rho) of texture t (GL 4.6 section 8.14.1).
@@ -624,11 +633,8 @@ def lod(texels, levels, textures, scales, t, dudx, dvdx, dudy, dvdy):
     (H dv/dx)^2), sqrt((W du/dy)^2 + (H dv/dy)^2)) with W, H of level 0. rho = 0 (or NaN
     derivatives) gives LOD_MIN, never NaN; infinite derivatives give +inf.
     """
-    first = textures[t, TEX_FIRST_LEVEL]
-    su = scales[t, 0]
-    sv = scales[t, 1]
-    return _lambda(float(levels[first, LEVEL_WIDTH]), float(levels[first, LEVEL_HEIGHT]),
-                   dudx * su, dvdx * sv, dudy * su, dvdy * sv)
+    _, su, sv, w0, h0 = _lod_inputs(levels, textures, scales, t)
+    return _lambda(w0, h0, dudx * su, dvdx * sv, dudy * su, dvdy * sv)
 
 
 @njit(cache=True, forceinline=True)
@@ -644,7 +650,8 @@ def _mip_levels(lam, count):
 
 @njit(cache=True, forceinline=True)
 def sample(texels, levels, textures, scales, t, u, v, dudx, dvdx, dudy, dvdy):
-    """The colour of texture t at (u, v): the one entry point of the kernels.
+    """The colour of texture t at (u, v), the kernels' entry point (long spans call
+    sample_level with a level of detail of their own, see lod_span).
 
     u, v          : float64 texture coordinates as interpolated (unscaled)
     dudx ... dvdy : their derivatives per pixel (screen x and y), used by trilinear
@@ -654,16 +661,10 @@ def sample(texels, levels, textures, scales, t, u, v, dudx, dvdx, dudy, dvdy):
     level 0 bilinear, else d = min(lambda, q), bilinear at floor(d) and min(floor(d) + 1,
     q) blended by frac(d) (GL_LINEAR_MIPMAP_LINEAR). Returns (r, g, b) float64.
     """
-    first = textures[t, TEX_FIRST_LEVEL]
-    count = textures[t, TEX_N_LEVELS]
-    filt = textures[t, TEX_FILTER]
-    su = scales[t, 0]
-    sv = scales[t, 1]
-    w0 = float(levels[first, LEVEL_WIDTH])
-    h0 = float(levels[first, LEVEL_HEIGHT])
+    count, su, sv, w0, h0 = _lod_inputs(levels, textures, scales, t)
     lo = 0
     frac = 0.0
-    if filt == FILTER_TRILINEAR:
+    if textures[t, TEX_FILTER] == FILTER_TRILINEAR:
         lo, frac = _mip_levels(_lambda(w0, h0, dudx * su, dvdx * sv, dudy * su, dvdy * sv),
                                count)
     return sample_level(texels, levels, textures, scales, t, u, v, lo, frac)
@@ -704,12 +705,7 @@ def lod_span(span, n, rd, rl, textures, levels, scales, t):
     weight of the next level to row rl + 1, for :func:`sample_level`. A pixel whose rho^2
     is outside the range where it serves (see _lambda) is redone pixel by pixel.
     """
-    first = textures[t, TEX_FIRST_LEVEL]
-    count = textures[t, TEX_N_LEVELS]
-    su = scales[t, 0]
-    sv = scales[t, 1]
-    w0 = float(levels[first, LEVEL_WIDTH])
-    h0 = float(levels[first, LEVEL_HEIGHT])
+    count, su, sv, w0, h0 = _lod_inputs(levels, textures, scales, t)
     outside = 0
     for k in range(n):
         rho2 = _rho2(w0, h0, span[rd, k] * su, span[rd + 1, k] * sv,
