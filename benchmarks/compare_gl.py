@@ -1,6 +1,6 @@
 """Compare our images with OpenGL's (moderngl on Mesa llvmpipe, headless), scene by scene.
 
-    python benchmarks/compare_gl.py [SCENE ...] [--out DIR] [--tolerance 2] [--repeats 3]
+    python -m renderer.benchmarks.compare_gl [SCENE ...] [--out DIR] [--tolerance 2] [--repeats 3]
 
 Renders each scene (default: every scenes/*.yaml) with ``renderer.render`` and with
 ``benchmarks.opengl.GLRenderer`` and prints one row per scene: size, PSNR, the largest
@@ -22,14 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+import renderer
+from renderer import images
+from renderer.errors import ScanlineError
+from renderer.benchmarks.opengl import GLRenderer
 
-import renderer  # noqa: E402
-from renderer import images  # noqa: E402
-from renderer.errors import ScanlineError  # noqa: E402
-
-from benchmarks.opengl import GLRenderer  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]   # the checkout, or the installed renderer/
 
 # The agreement bar of tests/test_opengl.py.
 MIN_PSNR = 40.0

@@ -1,6 +1,6 @@
 """Core benchmark: the heavy scene warm, and time to first image cold and warm.
 
-    python benchmarks/core.py [--frames 7] [--threads N] [--scene scenes/heavy.yaml]
+    python -m renderer.benchmarks.core [--frames 7] [--threads N] [--scene scenes/heavy.yaml]
 
 Warm: the heavy scene (1920x1080, 104k-triangle torus knot, Phong, two lights) is
 rendered once to compile (or load) its kernels, then ``--frames`` more times; the
@@ -18,12 +18,11 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+import renderer
+from renderer import pipeline
+from renderer.benchmarks.warm import warm_frames
 
-import renderer  # noqa: E402
-from renderer import pipeline  # noqa: E402
-from warm import warm_frames  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]   # the checkout, or the installed renderer/
 
 
 def warm(scene_path, frames, threads):
@@ -35,7 +34,7 @@ def warm(scene_path, frames, threads):
 def process_time(scene_path, cache_dir, out):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "cli.main", "render", str(scene_path), "-o", str(out)],
+    subprocess.run([sys.executable, "-m", "renderer.cli.main", "render", str(scene_path), "-o", str(out)],
                    check=True, env=env, cwd=ROOT)
     return time.perf_counter() - start
 

@@ -1,6 +1,6 @@
 """An OpenGL reference renderer of our scenes: moderngl on Mesa's llvmpipe, headless (EGL).
 
-    from benchmarks.opengl import GLRenderer
+    from renderer.benchmarks.opengl import GLRenderer
     gl = GLRenderer()
     ok, reason = gl.available()          # (False, "why") when moderngl or EGL cannot start
     image = gl.render(scene)             # (H, W, 3) uint8, row 0 at the top, like ours

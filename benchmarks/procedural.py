@@ -1,6 +1,6 @@
 """Procedural texture benchmark: marble filling a 1920x1080 frame beside a flat colour.
 
-    python benchmarks/procedural.py [--frames 7] [--threads N]
+    python -m renderer.benchmarks.procedural [--frames 7] [--threads N]
 
 benchmarks/scenes/marble.yaml (a wall of marble, 6 octaves of Perlin turbulence per
 pixel, Phong lit) is rendered warm several times, then the same scene with the texture
@@ -11,12 +11,11 @@ import argparse
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+import renderer
+from renderer import pipeline
+from renderer.benchmarks.warm import warm_frames
 
-import renderer  # noqa: E402
-from renderer import pipeline  # noqa: E402
-from warm import warm_frames  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]   # the checkout, or the installed renderer/
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "marble.yaml"
 

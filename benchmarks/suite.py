@@ -1,7 +1,7 @@
 """The benchmark suite behind ``scanline bench``: what is measured, and how.
 
 Every scene is measured in a fresh Python process of its own (``python -m
-benchmarks.suite measure SCENE ...`` from the project folder, see :func:`measure`), so
+renderer.benchmarks.suite measure SCENE ...``, see :func:`measure`), so
 that its peak memory is its own and a scene that fails cannot take the others with it.
 In that process:
 
@@ -42,9 +42,7 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+ROOT = Path(__file__).resolve().parents[1]   # the checkout, or the installed renderer/
 
 EXAMPLES = ROOT / "scenes"
 HERE = Path(__file__).resolve().parent / "scenes"
@@ -146,7 +144,7 @@ def measure(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True):
     import tracemalloc
 
     import renderer
-    from benchmarks.warm import warm_frames
+    from renderer.benchmarks.warm import warm_frames
     from renderer import images, pipeline
     from renderer.errors import ScanlineError
 
@@ -210,7 +208,7 @@ def _compile_recorder():
 def _measure_gl(scene, ours, frames, threads, images):
     """GL's median frame, ours / GL and the PSNR, or {"error": why}."""
     try:
-        from benchmarks.opengl import GLRenderer
+        from renderer.benchmarks.opengl import GLRenderer
     except Exception as err:   # noqa: BLE001 - any import failure is a reason to show
         return {"error": _one_line(err)}
     gl = GLRenderer(threads=threads)
@@ -243,7 +241,7 @@ def run_worker(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True,
     with tempfile.TemporaryDirectory(prefix="scanline-bench-") as tmp:
         out = Path(tmp) / "result.json"
         # -m from the project folder: benchmarks.opengl imports as it does in the tests.
-        command = [sys.executable, "-m", "benchmarks.suite", "measure",
+        command = [sys.executable, "-m", "renderer.benchmarks.suite", "measure",
                    str(Path(path).resolve()), "--frames", str(frames), "--out", str(out)]
         if threads:
             command += ["--threads", str(threads)]
@@ -275,7 +273,7 @@ def run_worker(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True,
 def gl_status(threads=None):
     """(ok, "llvmpipe (...)" or the reason GL cannot start), checked in this process."""
     try:
-        from benchmarks.opengl import GLRenderer
+        from renderer.benchmarks.opengl import GLRenderer
     except Exception as err:   # noqa: BLE001
         return False, f"benchmarks.opengl does not import: {_one_line(err)}"
     gl = GLRenderer(threads=threads)
@@ -334,7 +332,7 @@ def kernels(frames, threads, progress=None):
 def _process_seconds(scene, cache_dir, output):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "cli.main", "render", str(scene), "-o",
+    done = subprocess.run([sys.executable, "-m", "renderer.cli.main", "render", str(scene), "-o",
                            str(output)], cwd=ROOT, env=env, capture_output=True, text=True)
     seconds = time.perf_counter() - start
     if done.returncode != 0:

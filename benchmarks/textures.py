@@ -1,6 +1,6 @@
 """Texture benchmarks: the cost of texturing, and what a phong map saves against phong.
 
-    python benchmarks/textures.py [--frames 7] [--threads N]
+    python -m renderer.benchmarks.textures [--frames 7] [--threads N]
 
 Prints, for each scene, the median warm frame time (after one render that compiles or
 loads the kernels), pixels per second and the time of each stage:
@@ -18,12 +18,11 @@ import argparse
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+import renderer
+from renderer import images, pipeline
+from renderer.benchmarks.warm import warm_frames
 
-import renderer  # noqa: E402
-from renderer import images, pipeline  # noqa: E402
-from warm import warm_frames  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]   # the checkout, or the installed renderer/
 
 HERE = Path(__file__).resolve().parent / "scenes"
 

@@ -1,6 +1,6 @@
 """``scanline accuracy``: error against run time for each quality knob of each scene.
 
-The measuring is renderer/accuracy.py's: each setting as overrides of the scene, timed
+The measuring is renderer/diagnostics/accuracy.py's: each setting as overrides of the scene, timed
 (median of warm renders) and compared with a converged (or analytic) reference. Prints
 the table and the best setting per time budget; optionally writes CSV, JSON and a plot.
 """
@@ -30,7 +30,7 @@ def accuracy(scenes, csv_path, json_path, plot_path, frames, reference_samples, 
     from pathlib import Path
 
     import renderer
-    from renderer import accuracy as acc
+    from renderer.diagnostics import accuracy as acc
     from renderer import images
 
     try:

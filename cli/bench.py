@@ -2,7 +2,7 @@
 
 The measuring is ``benchmarks/suite.py`` (each scene in a fresh process of its own); this
 module chooses the scenes, reports progress on standard error and prints the table (or
-``--json``). It needs the source tree: ``benchmarks/`` beside ``cli/``.
+``--json``).
 """
 import json
 import sys
@@ -10,21 +10,15 @@ from pathlib import Path
 
 import click
 
-ROOT = Path(__file__).resolve().parents[1]
 
 STAGE_HEADS = (("geometry", "geom"), ("setup", "setup"), ("raster and shade", "raster"),
                ("output", "output"))
 
 
 def load_suite():
-    """benchmarks/suite.py, imported from the source tree this command belongs to."""
-    if str(ROOT) not in sys.path:
-        sys.path.insert(0, str(ROOT))
-    try:
-        from benchmarks import suite
-    except ImportError as err:
-        raise click.ClickException(
-            f"scanline bench needs the source tree (benchmarks/ beside cli/): {err}")
+    """The benchmark suite (benchmarks/suite.py, installed as renderer.benchmarks.suite)."""
+    from renderer.benchmarks import suite
+
     return suite
 
 

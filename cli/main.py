@@ -136,11 +136,11 @@ def diff(a, b, tolerance, max_fraction, output):
     sys.exit(0 if result.agree else 1)
 
 
-from cli.stability import stability  # noqa: E402 (a command in its own module)
+from renderer.cli.stability import stability  # noqa: E402 (a command in its own module)
 main.add_command(stability)
-from cli.bench import bench  # noqa: E402
+from renderer.cli.bench import bench  # noqa: E402
 main.add_command(bench)
-from cli.accuracy import accuracy  # noqa: E402
+from renderer.cli.accuracy import accuracy  # noqa: E402
 main.add_command(accuracy)
 
 

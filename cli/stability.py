@@ -1,6 +1,6 @@
 """``scanline stability``: run the numerical stability cases and print a pass/fail table.
 
-The cases are renderer/stability.py's (the same functions tests/test_stability.py
+The cases are renderer/diagnostics/stability.py's (the same functions tests/test_stability.py
 asserts). Exit status 0 when every case selected passes, 1 otherwise.
 """
 import sys
@@ -31,7 +31,7 @@ def _table(rows):
 @click.version_option(__version__, "--version", prog_name="scanline")
 def stability(patterns, list_only, details):
     """Run the stiff and extreme numerical cases; exit 0 when all pass, 1 otherwise."""
-    from renderer import stability as cases
+    from renderer.diagnostics import stability as cases
 
     chosen = [c for c in cases.CASES
               if not patterns or any(p in c.__name__ for p in patterns)]

@@ -44,5 +44,4 @@ def main(names):
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, str(ROOT))
     main(sys.argv[1:])

@@ -1,4 +1,4 @@
-"""renderer/accuracy.py and ``scanline accuracy``: error against run time."""
+"""renderer/diagnostics/accuracy.py and ``scanline accuracy``: error against run time."""
 import json
 import math
 
@@ -7,7 +7,7 @@ import pytest
 from click.testing import CliRunner
 from PIL import Image
 
-from renderer import accuracy as acc
+from renderer.diagnostics import accuracy as acc
 from renderer import images
 from renderer.pipeline import render
 from renderer.scene import scene_from_dict
@@ -192,7 +192,7 @@ def test_plot_is_written_with_the_right_size(tmp_path, tiny_rows):
 
 
 def test_command_writes_table_csv_json_plot(tmp_path):
-    from cli.main import main
+    from renderer.cli.main import main
 
     scene = tmp_path / "quad.yaml"
     scene.write_text(

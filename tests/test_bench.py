@@ -4,8 +4,8 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from cli.bench import load_suite
-from cli.main import main
+from renderer.cli.bench import load_suite
+from renderer.cli.main import main
 
 TINY = """\
 image: {width: 48, height: 32}

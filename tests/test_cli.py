@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from cli.main import main
+from renderer.cli.main import main
 from renderer import images
 
 SMALL = """\
@@ -198,7 +198,7 @@ def test_help_everywhere(args):
 def test_console_script_error_has_no_traceback(tmp_path):
     path = tmp_path / "t.yaml"
     path.write_text("camera: {fov: 270}\nobjects: [{primitive: {type: cube}}]\n")
-    proc = subprocess.run([sys.executable, "-m", "cli.main", "render", str(path), "-o",
+    proc = subprocess.run([sys.executable, "-m", "renderer.cli.main", "render", str(path), "-o",
                            str(tmp_path / "t.png")], capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.strip() == f"error: {path}: camera.fov: must be between 0 and 180, got 270"
@@ -213,7 +213,7 @@ def test_console_script_error_has_no_traceback(tmp_path):
 def test_console_entry_point_keeps_status_and_output(args, status, stream, text):
     # cli.main.run ends the process with os._exit after the command: its status and
     # everything it printed must survive that.
-    proc = subprocess.run([sys.executable, "-c", "import sys; from cli.main import run; "
+    proc = subprocess.run([sys.executable, "-c", "import sys; from renderer.cli.main import run; "
                            "run(sys.argv[1:])", *args], capture_output=True, text=True)
     assert proc.returncode == status
     assert text in getattr(proc, stream)

@@ -17,3 +17,32 @@ def test_a_changed_digest_drops_cached_kernels(tmp_path, monkeypatch):
     kept.write_text("current")
     kernel_cache.check()
     assert kept.exists()
+
+
+def _names(paths):
+    return {str(p.relative_to(kernel_cache.PACKAGE)) for p in paths}
+
+
+def test_the_digest_covers_exactly_the_kernel_sources():
+    names = _names(kernel_cache.kernel_sources())
+    # Every module that compiles kernels, and what they fold in (tolerances' constants).
+    compiled = {str(p.relative_to(kernel_cache.PACKAGE))
+                for p in kernel_cache.PACKAGE.rglob("*.py")
+                if b"from numba" in p.read_bytes() or b"import numba" in p.read_bytes()}
+    assert compiled and compiled <= names
+    assert {"tolerances.py", "shading.py", "raster/scanline.py", "textures.py"} <= names
+    # Neither the diagnostics nor the scene loader: editing them keeps every kernel.
+    assert not any(n.startswith(("diagnostics/", "scene")) for n in names), names
+
+
+def test_relative_imports_are_followed(tmp_path, monkeypatch):
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "kern.py").write_text("from numba import njit\nfrom .sub import (helper,\n  other)\n")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "helper.py").write_text("from .. import consts\n")
+    (pkg / "consts.py").write_text("X = 1\n")
+    (pkg / "loader.py").write_text("import yaml\nfrom . import consts\n")
+    monkeypatch.setattr(kernel_cache, "PACKAGE", pkg)
+    assert _names(kernel_cache.kernel_sources()) == {
+        "kern.py", "sub/__init__.py", "sub/helper.py", "consts.py"}

@@ -36,16 +36,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from renderer.errors import SceneError
-
 import renderer
 from renderer import images, textures
+from renderer.benchmarks.opengl import GL_WRAP, GLRenderer, resolve
+from renderer.errors import SceneError
 from renderer.scene import scene_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from benchmarks.opengl import GL_WRAP, GLRenderer, resolve  # noqa: E402
 
 MIN_PSNR = 40.0
 EDGE_TOLERANCE = 8          # of 255
@@ -436,7 +433,7 @@ def test_gl_textures_hold_our_texels_and_levels(gl, texture_dir):
     image: odd sizes down the chain), in GL_RGB32F, with the wrap mode asked for."""
     import ctypes
 
-    from benchmarks.opengl import _gl_function
+    from renderer.benchmarks.opengl import _gl_function
     levels = textures.load_texture(ROOT / "scenes" / "textures" / "checker_npot.png",
                                    "trilinear", "mirror").levels
     assert len(levels) == 8 and levels[-1].shape == (1, 1, 3)

@@ -1,4 +1,4 @@
-"""Numerical stability: every case of renderer/stability.py asserts its property.
+"""Numerical stability: every case of renderer/diagnostics/stability.py asserts its property.
 
 Each case returns a Result (name, property, measured figure, passed); a failure shows the
 figure and the case's first failing inputs. ``scanline stability`` runs the same cases.
@@ -11,8 +11,8 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cli.main import main
-from renderer import stability
+from renderer.cli.main import main
+from renderer.diagnostics import stability
 
 
 def explain(result):

@@ -76,7 +76,7 @@ def test_second_process_loads_kernels_from_the_disk_cache(tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), NUMBA_DEBUG_CACHE="1")
 
     def run():
-        return subprocess.run([sys.executable, "-m", "cli.main", "render", str(path), "-o",
+        return subprocess.run([sys.executable, "-m", "renderer.cli.main", "render", str(path), "-o",
                                str(tmp_path / "s.png")], env=env, capture_output=True,
                               text=True, check=True).stdout
 

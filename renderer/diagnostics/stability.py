@@ -32,11 +32,11 @@ from fractions import Fraction
 
 import numpy as np
 
-from . import pipeline, shading, textures, transforms, variants
-from .errors import MeshError, SceneError
-from .raster import bands, resolve, scanline
-from .scene import scene_from_dict
-from .tolerances import BAND_ROWS
+from .. import pipeline, shading, textures, transforms, variants
+from ..errors import MeshError, SceneError
+from ..raster import bands, resolve, scanline
+from ..scene import scene_from_dict
+from ..tolerances import BAND_ROWS
 
 
 @dataclass(frozen=True)
@@ -179,7 +179,7 @@ def _kernel_arguments(kernel, values):
 
 def _empty_procedural():
     try:
-        from . import procedural
+        from .. import procedural
     except ImportError:
         return np.zeros((0, 1))
     return np.zeros((0, procedural.PARAMS_SIZE))
@@ -1522,13 +1522,16 @@ def shading_light_at_surface():
 
 
 def _cli(*args):
-    """Run the ``scanline`` command line in-process: (exit code, output lines)."""
-    from click.testing import CliRunner
+    """Run the ``scanline`` command line as a user does, in a process of its own:
+    (exit code, lines of standard output and error). A process rather than an import,
+    so that diagnostics never import the command line that imports them."""
+    import subprocess
+    import sys
 
-    from cli.main import main
-
-    result = CliRunner().invoke(main, [str(a) for a in args])
-    return result.exit_code, result.output.strip().splitlines()
+    done = subprocess.run([sys.executable, "-m", "renderer.cli.main", *map(str, args)],
+                          stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                          timeout=300)
+    return done.returncode, (done.stdout + done.stderr).strip().splitlines()
 
 
 def _one_line_error(code, lines, *fragments):
@@ -1633,7 +1636,7 @@ def nonfinite_vertices():
     """OBJ files with NaN or inf coordinates: a MeshError naming the file, line and
     vertex; through a scene, a SceneError naming the object's mesh key too; through
     ``scanline render``, that one line and exit 2."""
-    from .meshes import load_mesh
+    from ..meshes import load_mesh
 
     bad = 0
     details = []

@@ -39,8 +39,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from . import images, textures, transforms, variants
-from .pipeline import render
+from .. import images, textures, transforms, variants
+from ..pipeline import render
 
 SAMPLES = (1, 2, 3, 4, 8)
 FILTERS = ("nearest", "bilinear", "trilinear")
