@@ -64,9 +64,13 @@ _set_option = click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
 @_set_option
 @click.option("--threads", type=click.IntRange(min=1), help="Raster threads (default: all cores).")
 @click.option("--stats", is_flag=True, help="Print triangle counts, pixels and time per stage.")
+@click.option("-q", "--quiet", is_flag=True, help="Print nothing on success.")
 @click.version_option(__version__, "--version", prog_name="scanline")
-def render(scene, output, width, height, samples, sets, threads, stats):
-    """Render SCENE to an image."""
+def render(scene, output, width, height, samples, sets, threads, stats, quiet):
+    """Render SCENE to an image.
+
+    Prints one line on success (the image written, its size, the time) unless --quiet,
+    and a warning on standard error when nothing was drawn, saying why."""
     from renderer import images, scene as scene_mod
 
     start = time.perf_counter()
@@ -81,16 +85,22 @@ def render(scene, output, width, height, samples, sets, threads, stats):
     # this one compiles the geometry stage.
     precompile.start(variant)
     loaded_at = time.perf_counter()
-    record = pipeline.RenderStats() if stats else None
+    record = pipeline.RenderStats()
     image = pipeline.render(loaded, threads=threads, stats=record)
     rendered_at = time.perf_counter()
     images.write_image(image, output)
+    reason = record.nothing_drawn()
+    if reason:
+        click.echo(f"warning: {scene}: nothing drawn: {reason}", err=True)
     if stats:
         record.seconds["write"] = time.perf_counter() - rendered_at
         record.seconds["load scene"] = loaded_at - start
         for line in record.lines():
             click.echo(line)
         click.echo(f"time total: {1000 * (time.perf_counter() - start):.1f} ms")
+    elif not quiet:
+        click.echo(f"wrote {output} ({image.shape[1]}x{image.shape[0]}, "
+                   f"{time.perf_counter() - start:.2f} s)")
 
 
 @main.command()

@@ -29,6 +29,27 @@ class RenderStats:
         out += [f"time {name}: {1000 * s:.1f} ms" for name, s in self.seconds.items()]
         return out
 
+    def nothing_drawn(self):
+        """Why the render drew no pixel, in a sentence a user can act on; None when it
+        drew some (or the counts are not filled in)."""
+        c = self.counts
+        if not c or c.get("pixels shaded", 0) > 0:
+            return None
+        total = c["triangles in"]
+        outside = c["frustum culled"] + c["clipped away"]
+        if total and c["drawn"] == 0 and outside == total:
+            return (f"all {total:,} triangles are outside the view volume: is the camera "
+                    "looking away from the objects, or are near and far too close?")
+        if total and c["drawn"] == 0 and c["backface culled"] > 0:
+            return (f"{c['backface culled']:,} of {total:,} triangles were culled as back "
+                    f"faces and the rest lie outside the view: is the camera inside or "
+                    "behind the objects, or their winding reversed (render.cull: none, "
+                    "objects[i].inside_out)?")
+        if c["drawn"] == 0:
+            return f"all {total:,} triangles are degenerate (no area on screen)"
+        return (f"{c['drawn']:,} triangles were drawn but none covers a pixel centre: "
+                "are the objects smaller than a pixel?")
+
 
 @njit(cache=True, nogil=True)
 def transform_rows(points, matrix, lo, hi, out):

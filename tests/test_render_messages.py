@@ -1,0 +1,60 @@
+"""What ``scanline render`` says: one line on success, a reason when nothing is drawn."""
+import re
+
+import pytest
+from click.testing import CliRunner
+
+from renderer.cli.main import main
+
+BALL = """\
+image: {width: 64, height: 48}
+camera: {eye: [0, 0, 5], target: [0, 0, 0]}
+objects:
+  - primitive: {type: sphere, radius: 1}
+    material: {shading: gouraud}
+"""
+
+
+def render(tmp_path, *extra, scene=BALL):
+    path = tmp_path / "ball.yaml"
+    path.write_text(scene)
+    result = CliRunner().invoke(
+        main, ["render", str(path), "-o", str(tmp_path / "ball.png"), *extra])
+    assert result.exit_code == 0, result.output + result.stderr
+    return result
+
+
+def test_success_is_one_line_naming_output_size_and_time(tmp_path):
+    result = render(tmp_path)
+    lines = result.stdout.strip().splitlines()
+    assert len(lines) == 1
+    assert re.fullmatch(r"wrote .*ball\.png \(64x48, \d+\.\d\d s\)", lines[0]), lines
+    assert result.stderr == ""
+
+
+def test_quiet_prints_nothing(tmp_path):
+    result = render(tmp_path, "--quiet")
+    assert result.stdout == "" and result.stderr == ""
+    assert (tmp_path / "ball.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("sets, words", [
+    # The camera looks away from the ball: the frustum culls everything.
+    (["camera.target=[0, 0, 10]"], "outside the view volume: is the camera looking away"),
+    # The eye inside the ball: the faces it sees are back faces.
+    (["camera.eye=[0, 0, 0.2]"], "culled as back faces"),
+    # A ball far smaller than a pixel, between pixel centres.
+    (["objects[0].primitive.radius=0.0001", "camera.target=[0.003, 0.003, 0]"],
+     "none covers a pixel centre"),
+])
+def test_nothing_drawn_says_why_on_stderr(tmp_path, sets, words):
+    extra = [a for s in sets for a in ("--set", s)]
+    result = render(tmp_path, "--quiet", *extra)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("warning: ") and "nothing drawn" in lines[0]
+    assert words in lines[0]
+
+
+def test_a_drawn_scene_gives_no_warning(tmp_path):
+    assert render(tmp_path, "--quiet").stderr == ""
