@@ -122,7 +122,7 @@ def readme(cells):
         "image (`tests/golden/NAME.png`, what the golden-image tests compare renders with)",
         f"scaled to {WIDTH} pixels wide. Render one at full size with",
         "`scanline render scenes/NAME.yaml -o NAME.png`; the scene format is described in",
-        "`docs/scene-format.md`.",
+        "[`docs/scene-format.md`](../docs/scene-format.md).",
         "",
         "This page and the thumbnails in `gallery/` are written by",
         "`python scenes/gallery/make_gallery.py`; rerun it after the goldens change or a",
