@@ -79,7 +79,9 @@ def render(scene, output, width, height, samples, sets, threads, stats, quiet):
     from renderer import pipeline, precompile, variants
 
     variant = variants.variant_for(loaded)
-    images.check_image_size(loaded.image.width, loaded.image.height, loaded.render.samples,
+    # render.samples is per axis: s x s samples a pixel.
+    images.check_image_size(loaded.image.width, loaded.image.height,
+                            loaded.render.samples ** 2,
                             pipeline.buffer_bytes_per_sample(variant))
     # With an empty kernel cache: the raster kernel compiles in a second process while
     # this one compiles the geometry stage.

@@ -58,3 +58,25 @@ def test_nothing_drawn_says_why_on_stderr(tmp_path, sets, words):
 
 def test_a_drawn_scene_gives_no_warning(tmp_path):
     assert render(tmp_path, "--quiet").stderr == ""
+
+
+def test_the_memory_check_counts_every_sample_of_a_supersampled_image(tmp_path, monkeypatch):
+    """render.samples is per axis: 4 renders 16 samples a pixel, and the check before
+    rendering must count all 16 (it once counted 4)."""
+    from renderer import images, pipeline, variants
+    from renderer.scene import scene_from_dict
+
+    scene = scene_from_dict({"image": {"width": 100, "height": 100},
+                             "objects": [{"primitive": {"type": "sphere"}}]})
+    per_sample = pipeline.buffer_bytes_per_sample(variants.variant_for(scene))
+    needed = images.image_buffer_bytes(100, 100, 16, per_sample)
+    # Enough for 4 samples a pixel, not for 16.
+    monkeypatch.setattr(images, "_available_memory",
+                        lambda: images.image_buffer_bytes(100, 100, 4, per_sample) + 1)
+    path = tmp_path / "ball.yaml"
+    path.write_text("image: {width: 100, height: 100}\nrender: {samples: 4}\n"
+                    "objects:\n  - primitive: {type: sphere}\n")
+    result = CliRunner().invoke(main, ["render", str(path), "-o", str(tmp_path / "b.png")])
+    assert result.exit_code == 2, result.output
+    assert "at 16 samples" in result.output and images._format_bytes(needed) in result.output
+    assert not (tmp_path / "b.png").exists()
