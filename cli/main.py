@@ -6,6 +6,7 @@ or line, with exit status 2; ``diff`` exits 1 when images differ beyond the limi
 import os
 import sys
 import time
+from pathlib import Path
 
 import click
 
@@ -55,9 +56,13 @@ _set_option = click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
 
 
 @main.command()
-@click.argument("scene", type=click.Path(dir_okay=False))
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
-              help="Image to write; the format follows the extension (.png, .jpg, ...).")
+@click.argument("scenes", nargs=-1, required=True, type=click.Path(dir_okay=False),
+                metavar="SCENE...")
+@click.option("-o", "--output", required=True, type=click.Path(),
+              help="Image to write; the format follows the extension (.png, .jpg, ...). "
+                   "For several scenes or frames a template: 'out/{scene}.png', "
+                   "'out/frame_{frame:04d}.png', or a folder 'out/'; a .mp4 or .gif "
+                   "writes each scene's frames as a video.")
 @click.option("--width", type=int, help="Image width in pixels (overrides image.width).")
 @click.option("--height", type=int, help="Image height in pixels (overrides image.height).")
 @click.option("--samples", type=int, help="Supersampling per axis (overrides render.samples).")
@@ -65,16 +70,46 @@ _set_option = click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
 @click.option("--threads", type=click.IntRange(min=1), help="Raster threads (default: all cores).")
 @click.option("--stats", is_flag=True, help="Print triangle counts, pixels and time per stage.")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing on success.")
+@click.option("--frames", "frame_range", metavar="A:B[:STEP]",
+              help="Render only these frames of an animation (B excluded), or one: N.")
+@click.option("--workers", type=click.IntRange(min=1),
+              help="Render on a local Dask cluster of N worker processes.")
+@click.option("--scheduler", metavar="tcp://HOST:PORT",
+              help="Render on the Dask cluster whose scheduler is at this address.")
+@click.option("--resume", is_flag=True,
+              help="Skip outputs that already exist and read back as images.")
 @click.version_option(__version__, "--version", prog_name="scanline")
-def render(scene, output, width, height, samples, sets, threads, stats, quiet):
-    """Render SCENE to an image.
+def render(scenes, output, width, height, samples, sets, threads, stats, quiet, frame_range,
+           workers, scheduler, resume):
+    """Render SCENE... to images: one file, or several scenes and animation frames.
 
     Prints one line on success (the image written, its size, the time) unless --quiet,
-    and a warning on standard error when nothing was drawn, saying why."""
+    and a warning on standard error when nothing was drawn, saying why. Several images
+    render in this process (kernels compile once), or on Dask workers with --workers or
+    --scheduler; a progress bar shows on a terminal."""
     from renderer import images, scene as scene_mod
 
+    from . import batch
+
     start = time.perf_counter()
-    loaded = scene_mod.load_scene(scene, _overrides(width, height, samples, sets))
+    frames = batch.parse_frames(frame_range)
+    overrides = _overrides(width, height, samples, sets)
+    loaded = [(Path(path).stem, scene_mod.load_scene(path, overrides)) for path in scenes]
+    many = (len(loaded) > 1 or workers or scheduler or frames is not None or resume
+            or any(getattr(s, "animation", None) is not None for _, s in loaded)
+            or os.path.splitext(output)[1].lower() in batch.VIDEO_EXTENSIONS)
+    if many:
+        if stats:
+            raise click.UsageError("--stats reports one image; render one scene for it")
+        try:
+            status = batch.run(loaded, output, frames, workers, scheduler, threads, resume,
+                               quiet)
+        except batch.Interrupted as stop:
+            click.echo("interrupted: finished images are kept", err=True)
+            sys.exit(stop.status)
+        sys.exit(status)
+    (_, loaded), = loaded
+    scene = scenes[0]
     images.check_output_path(output)
     from renderer import pipeline, precompile, variants
 
@@ -154,6 +189,8 @@ from renderer.cli.bench import bench  # noqa: E402
 main.add_command(bench)
 from renderer.cli.accuracy import accuracy  # noqa: E402
 main.add_command(accuracy)
+from renderer.cli.check import check_command  # noqa: E402
+main.add_command(check_command)
 
 
 def run(argv=None):

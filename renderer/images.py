@@ -280,40 +280,51 @@ def _reason(exc):
     return str(exc) or type(exc).__name__
 
 
-def write_image(array, path):
-    """Write an 8-bit RGB image atomically, in the format named by the extension.
-
-    The pixels are saved to a temporary file in the target's folder, flushed and
-    fsync'd, then moved onto ``path`` with ``os.replace``: readers see either the old
-    file or the complete new one. On any failure the temporary file is removed, and an
-    existing ``path`` is left as it was. The new file gets the mode of the file it
-    replaces, or ``0o666`` minus the umask.
-
-    Parameters
-    ----------
-    array : numpy.ndarray, shape (H, W, 3), dtype uint8
-        The image, row 0 at the top.
-    path : str or os.PathLike
-        Output file; ``.jpg`` is written at quality 95.
+def encode_image(array, path):
+    """The bytes of an 8-bit RGB image in the format named by ``path``'s extension (the
+    file itself is not touched): what :func:`write_image` writes, and what a worker
+    process sends back to the client that writes it.
 
     Raises
     ------
     OutputError
-        The path fails :func:`check_output_path`, or writing fails (disk full,
-        permissions, an encoder error): ``out.png: cannot write image: <reason>``.
+        An extension Pillow cannot write (:func:`check_output_path`), or an encoder error.
     ValueError
         ``array`` is not an (H, W, 3) uint8 array.
     """
     _check_rgb8(array)
     name = os.fspath(path)
     fmt = check_output_path(name)
+    buffer = io.BytesIO()
+    try:
+        Image.fromarray(np.ascontiguousarray(array)).save(buffer, format=fmt,
+                                                           **SAVE_OPTIONS.get(fmt, {}))
+    except (OSError, ValueError) as exc:
+        raise OutputError(f"{name}: cannot write image: {_reason(exc)}") from exc
+    return buffer.getvalue()
+
+
+def write_bytes(data, path):
+    """Write ``data`` to ``path`` atomically.
+
+    The bytes go to a temporary file in the target's folder, flushed and fsync'd, then
+    moved onto ``path`` with ``os.replace``: readers see either the old file or the
+    complete new one. On any failure, an interrupt included, the temporary file is
+    removed and an existing ``path`` is left as it was. The new file gets the mode of
+    the file it replaces, or ``0o666`` minus the umask.
+
+    Raises
+    ------
+    OutputError
+        ``out.png: cannot write image: <reason>`` (disk full, permissions, no folder).
+    """
+    name = os.fspath(path)
     folder = os.path.dirname(name) or "."
     ext = os.path.splitext(name)[1]
     try:
         mode = stat.S_IMODE(os.stat(name).st_mode)
     except OSError:
         mode = 0o666 & ~_umask()
-    picture = Image.fromarray(np.ascontiguousarray(array))
     try:
         tmp = tempfile.NamedTemporaryFile(
             dir=folder, delete=False, suffix=ext, prefix=f".{os.path.basename(name)}."
@@ -322,7 +333,7 @@ def write_image(array, path):
         raise OutputError(f"{name}: cannot write image: {_reason(exc)}") from exc
     try:
         with tmp:
-            picture.save(tmp, format=fmt, **SAVE_OPTIONS.get(fmt, {}))
+            tmp.write(data)
             tmp.flush()
             os.fsync(tmp.fileno())
         os.chmod(tmp.name, mode)
@@ -340,6 +351,28 @@ def write_image(array, path):
             raise OutputError(f"{name}: cannot write image: {_reason(exc)}") from exc
         raise
     _fsync_folder(folder)
+
+
+def write_image(array, path):
+    """Write an 8-bit RGB image atomically, in the format named by the extension
+    (:func:`encode_image`, then :func:`write_bytes`).
+
+    Parameters
+    ----------
+    array : numpy.ndarray, shape (H, W, 3), dtype uint8
+        The image, row 0 at the top.
+    path : str or os.PathLike
+        Output file; ``.jpg`` is written at quality 95.
+
+    Raises
+    ------
+    OutputError
+        The path fails :func:`check_output_path`, or writing fails (disk full,
+        permissions, an encoder error): ``out.png: cannot write image: <reason>``.
+    ValueError
+        ``array`` is not an (H, W, 3) uint8 array.
+    """
+    write_bytes(encode_image(array, path), path)
 
 
 def _fsync_folder(folder):

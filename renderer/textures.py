@@ -306,10 +306,39 @@ def clear_cache():
         _CACHE.clear()
 
 
+#: Decoded images that arrived with a scene rather than from a file here: a worker of a
+#: cluster with no shared filesystem gets the client's (see :func:`ship`), by path.
+_SHIPPED = {}
+
+
+def ship(paths):
+    """{path: level 0} of the image files ``paths``, decoded here (through the cache), to
+    send with a scene to a process that may not have the files: :func:`receive` there."""
+    return {os.fspath(p): _cached_levels(p, False)[0] for p in paths}
+
+
+def receive(shipped):
+    """Take images sent by :func:`ship`: later loads of those paths use them, not files."""
+    with _CACHE_LOCK:
+        _SHIPPED.update(shipped)
+
+
 def _cached_levels(path, need_mips):
     """The levels of the image at ``path``: level 0 alone, or the pyramid, decoded once
     per (resolved path, modification time, size)."""
     name = os.fspath(path)
+    shipped = _SHIPPED.get(name)
+    if shipped is not None:
+        key = ("shipped", name, id(shipped), bool(need_mips))
+        with _CACHE_LOCK:
+            hit = _CACHE.get(key)
+        if hit is None:
+            hit = tuple(build_mipmaps(shipped)) if need_mips else (shipped,)
+            for level in hit:
+                level.setflags(write=False)
+            with _CACHE_LOCK:
+                _CACHE[key] = hit
+        return hit
     try:
         resolved = str(pathlib.Path(name).resolve())
         info = os.stat(resolved)
