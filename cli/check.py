@@ -21,6 +21,8 @@ from xml.etree import ElementTree
 
 import click
 
+from .command import Command
+
 
 class Outcome(NamedTuple):
     """One image's verdict: ``status`` is ok, differs, missing, failed or updated."""
@@ -163,7 +165,7 @@ img {{ max-width: 32vw; image-rendering: pixelated; border: 1px solid #888; }}
     images.write_bytes(page.encode(), folder / "index.html")
 
 
-@click.command("check")
+@click.command("check", cls=Command)
 @click.argument("scenes", nargs=-1, required=True, type=click.Path(dir_okay=False),
                 metavar="SCENE...")
 @click.option("--golden", required=True, type=click.Path(file_okay=False),

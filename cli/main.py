@@ -11,26 +11,12 @@ from pathlib import Path
 import click
 
 from renderer import __version__
-from renderer.errors import ScanlineError
 
-
-def _fail(err):
-    click.echo(f"error: {err}", err=True)
-    sys.exit(2)
-
-
-class _Command(click.Command):
-    """A command whose input errors end in one line and exit status 2."""
-
-    def invoke(self, ctx):
-        try:
-            return super().invoke(ctx)
-        except ScanlineError as err:
-            _fail(err)
+from .command import Command
 
 
 class _Group(click.Group):
-    command_class = _Command
+    command_class = Command
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
