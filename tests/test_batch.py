@@ -264,3 +264,68 @@ def test_scheduler_and_workers_images_are_bit_identical(tmp_path, dask_cluster):
     assert f"2 Dask workers at {dask_cluster}" in result.output
     for path in paths:
         assert np.array_equal(images.read_image(out / f"{path.stem}.png"), expected(path))
+
+
+# ---------------------------------------------------------------------- the terminal
+
+
+def _command(paths, out, *extra):
+    return [sys.executable, "-m", "renderer.cli.main", "render", *map(str, paths), "-o",
+            str(out / "{scene}.png"), *extra]
+
+
+def test_a_progress_bar_on_a_terminal_and_none_elsewhere(tmp_path):
+    import pty
+
+    paths = scenes(tmp_path, 4)
+    out = tmp_path / "out"
+    out.mkdir()
+    plain = subprocess.run(_command(paths, out), capture_output=True, text=True)
+    assert plain.returncode == 0 and plain.stderr == ""
+    leader, follower = pty.openpty()
+    done = subprocess.run(_command(paths, out), stdout=subprocess.PIPE, stderr=follower,
+                          text=True)
+    os.close(follower)
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        shown += chunk
+    os.close(leader)
+    assert done.returncode == 0
+    assert b"rendering" in shown and b"4/4" in shown and b"images/s" in shown
+    quiet = subprocess.run(_command(paths, out, "--quiet"), capture_output=True, text=True)
+    assert quiet.stdout == quiet.stderr == ""
+
+
+def test_ctrl_c_stops_promptly_and_keeps_finished_images(tmp_path):
+    paths = []
+    for k in range(40):
+        path = tmp_path / f"big{k:02d}.yaml"
+        path.write_text((BALL % 1.0).replace("{width: 48, height: 32}",
+                                             "{width: 640, height: 480}")
+                        + "render: {samples: 3}\n")
+        paths.append(path)
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = subprocess.Popen(_command(paths, out), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list(out.glob("*.png")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert list(out.glob("*.png")), "no image before the deadline"
+    proc.send_signal(signal.SIGINT)
+    asked = time.monotonic()
+    _, stderr = proc.communicate(timeout=60)
+    assert time.monotonic() - asked < 2.0
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    written = sorted(out.iterdir())
+    assert 0 < len(written) < 40
+    assert not [p for p in written if p.name.startswith(".")]      # no temporary file
+    for p in written:
+        images.read_image(p)                                        # each one complete
