@@ -1,0 +1,103 @@
+"""Fixtures and helpers shared by the test files.
+
+Plain helpers and constants are imported by name (``from conftest import ROOT, model``):
+pytest puts this folder on sys.path, the way tests/golden_scenes.py is imported. Fixtures
+(``gl``) are found by pytest itself.
+
+- ROOT, SCENES, DATA, MODELS: the repository root, its example scenes, the test data and
+  the real-world models (``../shared/models`` from the root, never copied into the
+  repository: see model()).
+- render_dict(data, ...): a scene dict validated and rendered, the tiny render helper.
+- write_file(directory, name, content): a text or bytes file written into a folder made
+  on the way (temporary scenes, meshes).
+- invoke(*args): the click command line run in-process (CliRunner), arguments as str.
+- gl: the OpenGL reference renderer (renderer.benchmarks.opengl), one per session,
+  skipped with its reason where EGL/llvmpipe cannot start; assert_agrees_with_gl: the
+  bar our images meet against it (tests/test_opengl.py says why these numbers).
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENES = ROOT / "scenes"
+DATA = Path(__file__).resolve().parent / "data"
+MODELS = ROOT.parent / "shared" / "models"
+
+# Our images against OpenGL's (tests/test_opengl.py's module docstring gives the reasons).
+GL_MIN_PSNR = 40.0
+GL_EDGE_TOLERANCE = 8          # of 255
+GL_MAX_EDGE_FRACTION = 0.005   # of the pixels
+
+
+def model(*parts):
+    """Path of a shared real-world model file, or skip the test when it is absent."""
+    path = MODELS.joinpath(*parts)
+    if not path.is_file():
+        pytest.skip(f"real-world model {'/'.join(parts)} not found under ../shared/models "
+                    f"(relative to the project root, {MODELS} here)")
+    return path
+
+
+def unit(v):
+    """v scaled to unit length along its last axis (float64)."""
+    v = np.asarray(v, dtype=np.float64)
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def render_dict(data, threads=1, source="<test>", base_dir="."):
+    """Validate a scene dict and render it: (H, W, 3) uint8."""
+    from renderer import pipeline
+    from renderer.scene import scene_from_dict
+    return pipeline.render(scene_from_dict(data, source=source, base_dir=base_dir),
+                           threads=threads)
+
+
+def write_file(directory, name, content):
+    """Write ``content`` (str or bytes) to ``directory / name``, making the folders on
+    the way; returns the path."""
+    path = Path(directory) / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if isinstance(content, str):
+        path.write_text(content)
+    else:
+        path.write_bytes(content)
+    return path
+
+
+def invoke(*args):
+    """Run the ``scanline`` command line in-process; every argument is passed as str."""
+    from click.testing import CliRunner
+
+    from renderer.cli.main import main
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+@pytest.fixture(scope="session")
+def gl():
+    """The OpenGL reference (moderngl, llvmpipe through EGL), or a skip saying why not."""
+    from renderer.benchmarks.opengl import GLRenderer
+    r = GLRenderer()
+    ok, reason = r.available()
+    if not ok:
+        pytest.skip(f"OpenGL reference unavailable: {reason}")
+    yield r
+    r.close()
+
+
+def assert_agrees_with_gl(ours, theirs, name, tmp_path, min_psnr=GL_MIN_PSNR,
+                          tolerance=GL_EDGE_TOLERANCE, max_fraction=GL_MAX_EDGE_FRACTION):
+    """The bar: PSNR >= 40 dB and at most 0.5% of pixels over 8/255; ours, GL's and their
+    difference are written side by side to tmp_path for a look when it fails. Returns
+    the comparison (renderer.images.compare)."""
+    from renderer import images
+    assert theirs.shape == ours.shape
+    d = images.compare(ours, theirs, tolerance=tolerance, max_fraction=max_fraction)
+    picture = Path(tmp_path) / f"{name}.png"
+    images.write_image(np.concatenate(
+        [ours, theirs, images.diff_image(ours, theirs, tolerance)], axis=1), picture)
+    why = f"{name}: " + "; ".join(images.format_diff(d)) + f" (ours | GL | diff: {picture})"
+    assert d.psnr >= min_psnr, why
+    assert d.agree, why
+    return d
