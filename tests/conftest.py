@@ -11,6 +11,8 @@ pytest puts this folder on sys.path, the way tests/golden_scenes.py is imported.
 - write_file(directory, name, content): a text or bytes file written into a folder made
   on the way (temporary scenes, meshes).
 - invoke(*args): the click command line run in-process (CliRunner), arguments as str.
+- erode(mask, steps), fine_detail(image, mask): image measures for tests that check
+  where an image changes and how (a normal map adds pixel-scale detail, and so on).
 - gl: the OpenGL reference renderer (renderer.benchmarks.opengl), one per session,
   skipped with its reason where EGL/llvmpipe cannot start; assert_agrees_with_gl: the
   bar our images meet against it (tests/test_opengl.py says why these numbers).
@@ -46,6 +48,24 @@ def unit(v):
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
+def erode(mask, steps=1):
+    """The mask shrunk by ``steps`` pixels (4-neighbourhood; outside the image is off)."""
+    m = mask.copy()
+    for _ in range(steps):
+        p = np.pad(m, 1)
+        m = m & p[:-2, 1:-1] & p[2:, 1:-1] & p[1:-1, :-2] & p[1:-1, 2:]
+    return m
+
+
+def fine_detail(image, mask):
+    """RMS of the luminance's discrete Laplacian over ``mask``: the energy of detail at
+    the scale of a pixel."""
+    lum = image.astype(np.float64).mean(axis=2)
+    p = np.pad(lum, 1, mode="edge")
+    lap = 4 * lum - p[:-2, 1:-1] - p[2:, 1:-1] - p[1:-1, :-2] - p[1:-1, 2:]
+    return float(np.sqrt((lap[mask] ** 2).mean()))
+
+
 def render_dict(data, threads=1, source="<test>", base_dir="."):
     """Validate a scene dict and render it: (H, W, 3) uint8."""
     from renderer import pipeline
@@ -59,10 +79,7 @@ def write_file(directory, name, content):
     the way; returns the path."""
     path = Path(directory) / name
     path.parent.mkdir(parents=True, exist_ok=True)
-    if isinstance(content, str):
-        path.write_text(content)
-    else:
-        path.write_bytes(content)
+    path.write_bytes(content.encode() if isinstance(content, str) else content)
     return path
 
 

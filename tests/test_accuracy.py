@@ -4,13 +4,14 @@ import math
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from PIL import Image
 
 from renderer.diagnostics import accuracy as acc
 from renderer import images
 from renderer.pipeline import render
 from renderer.scene import scene_from_dict
+
+from conftest import SCENES, invoke
 
 TINY = {
     "image": {"width": 64, "height": 48, "background": [0.1, 0.1, 0.15]},
@@ -58,11 +59,7 @@ def sphere_scene(overrides=()):
 
 @pytest.fixture(scope="module")
 def tiny_rows(tmp_path_factory):
-    import renderer.scene as scene_module
-    from pathlib import Path
-
-    base = Path(scene_module.__file__).resolve().parents[1] / "scenes"
-    return acc.measure("tiny", lambda o: scene_from_dict(TINY, base_dir=base, overrides=o),
+    return acc.measure("tiny", lambda o: scene_from_dict(TINY, base_dir=SCENES, overrides=o),
                        frames=1, reference_samples=2)
 
 
@@ -109,9 +106,7 @@ def test_filter_override_reaches_every_textured_material():
 
 
 def _scenes():
-    from pathlib import Path
-    import renderer.scene as scene_module
-    return Path(scene_module.__file__).resolve().parents[1] / "scenes"
+    return SCENES
 
 
 def test_polygon_coverage_is_exact():
@@ -189,11 +184,20 @@ def test_plot_is_written_with_the_right_size(tmp_path, tiny_rows):
     with Image.open(out) as img:
         assert img.size == (900, 800) and img.mode == "RGB"
         assert len(np.unique(np.asarray(img).reshape(-1, 3), axis=0)) > 5   # something drawn
+        pixels = np.asarray(img)
+    # One panel per scene, 400 rows each, and each panel draws every knob's line in its
+    # colour and the Pareto front in amber (accuracy.plot's legend), on white.
+    knobs = {r.knob for r in tiny_rows if r.measured}
+    assert knobs
+    for panel in (pixels[:400], pixels[400:]):
+        colours = {tuple(c) for c in np.unique(panel.reshape(-1, 3), axis=0)}
+        for knob in knobs:
+            assert tuple(acc.KNOB_COLOURS[knob]) in colours, knob
+        assert (255, 200, 60) in colours                      # the Pareto front
+        assert (panel == 255).all(axis=2).mean() > 0.5        # mostly background
 
 
 def test_command_writes_table_csv_json_plot(tmp_path):
-    from renderer.cli.main import main
-
     scene = tmp_path / "quad.yaml"
     scene.write_text(
         "image: {width: 32, height: 24, background: [1, 1, 1]}\n"
@@ -202,17 +206,16 @@ def test_command_writes_table_csv_json_plot(tmp_path):
         "  - primitive: {type: plane, size: 1.5}\n"
         "    material: {shading: unlit, diffuse: [0, 0, 1]}\n"
         "    transform: {rotate: [90, 0, 30]}\n")
-    res = CliRunner().invoke(main, [
-        "accuracy", str(scene), "--frames", "1", "--reference-samples", "2",
-        "--csv", str(tmp_path / "a.csv"), "--json", str(tmp_path / "a.json"),
-        "--plot", str(tmp_path / "a.png")])
+    res = invoke("accuracy", scene, "--frames", "1", "--reference-samples", "2",
+                 "--csv", tmp_path / "a.csv", "--json", tmp_path / "a.json",
+                 "--plot", tmp_path / "a.png")
     assert res.exit_code == 0, res.output
     assert "best setting per time budget" in res.output
     assert "analytic: plane coverage" in (tmp_path / "a.csv").read_text()
     data = json.loads((tmp_path / "a.json").read_text())
     assert data["rows"][0]["knob"] == "reference"
     assert (tmp_path / "a.png").stat().st_size > 0
-    bad = CliRunner().invoke(main, ["accuracy", str(tmp_path / "missing.yaml")])
+    bad = invoke("accuracy", tmp_path / "missing.yaml")
     assert bad.exit_code == 2 and "error:" in bad.output
 
 

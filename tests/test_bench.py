@@ -2,10 +2,10 @@
 import json
 
 import pytest
-from click.testing import CliRunner
 
 from renderer.cli.bench import load_suite
-from renderer.cli.main import main
+
+from conftest import invoke
 
 TINY = """\
 image: {width: 48, height: 32}
@@ -26,7 +26,7 @@ def tiny(tmp_path):
 
 
 def bench(*args):
-    return CliRunner().invoke(main, ["bench", *[str(a) for a in args]])
+    return invoke("bench", *args)
 
 
 def test_json_has_the_figures(tiny):

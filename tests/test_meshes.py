@@ -30,23 +30,10 @@ from renderer.meshes import (
     write_obj,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
-DATA = Path(__file__).resolve().parent / "data" / "meshes"
-MODELS = Path(__file__).resolve().parents[1].parent / "shared" / "models"
+from conftest import DATA as TEST_DATA
+from conftest import ROOT, model, unit, write_file
 
-
-def model(*parts):
-    """Path of a shared real-world model, or skip the test when it is absent."""
-    path = MODELS.joinpath(*parts)
-    if not path.is_file():
-        pytest.skip(f"real-world model {'/'.join(parts)} not found under ../shared/models "
-                    "(relative to the project root)")
-    return path
-
-
-def unit(v):
-    v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+DATA = TEST_DATA / "meshes"
 
 
 def corners(mesh):
@@ -70,12 +57,6 @@ def check_contract(mesh):
 
 def assert_unit_normals(mesh):
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-12)
-
-
-def write(tmp_path, name, text):
-    path = tmp_path / name
-    path.write_bytes(text.encode() if isinstance(text, str) else text)
-    return path
 
 
 def mesh_error(path, **kwargs):
@@ -212,7 +193,7 @@ def test_file_normals_kept_where_trimesh_force_mesh_drops_them():
 
 
 def test_vt_with_three_values_keeps_u_and_v(tmp_path):
-    path = write(tmp_path, "uvw.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+    path = write_file(tmp_path, "uvw.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
                  "vt 0.25 0.5 0.75\nvt 1 0\nvt 0.5\nf 1/1 2/2 3/3\n")
     mesh = load_obj(path)
     np.testing.assert_array_equal(mesh.uvs[mesh.faces[0]], [[0.25, 0.5], [1, 0], [0.5, 0]])
@@ -231,14 +212,14 @@ def test_ignored_statements_comments_crlf_continuations_and_indentation(tmp_path
         "l 1 2\r\n"
         "f 1  2\t3 # trailing\r\n"
     )
-    mesh = load_obj(write(tmp_path, "messy.obj", text))
+    mesh = load_obj(write_file(tmp_path, "messy.obj", text))
     np.testing.assert_array_equal(corners(mesh), [[[0, 0, 0], [1, 0, 0], [0, 1, 0]]])
 
 
 def test_corners_without_vt_get_zero_uv_and_without_vn_smooth_normals(tmp_path):
     text = ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0.5 0.5\nvn 1 0 0\n"
             "f 1/1/1 2/1/1 3/1/1\nf 2 4 3\n")
-    mesh = load_obj(write(tmp_path, "mixed.obj", text))
+    mesh = load_obj(write_file(tmp_path, "mixed.obj", text))
     check_contract(mesh)
     np.testing.assert_array_equal(mesh.uvs[mesh.faces], [[[0.5, 0.5]] * 3, [[0, 0]] * 3])
     np.testing.assert_array_equal(mesh.normals[mesh.faces[0]], [[1, 0, 0]] * 3)
@@ -247,7 +228,7 @@ def test_corners_without_vt_get_zero_uv_and_without_vn_smooth_normals(tmp_path):
 
 def test_unreferenced_vertices_are_dropped_and_order_follows_v(tmp_path):
     text = "v 9 9 9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 4 2 3\n"
-    mesh = load_obj(write(tmp_path, "unused.obj", text))
+    mesh = load_obj(write_file(tmp_path, "unused.obj", text))
     np.testing.assert_array_equal(mesh.positions, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
     np.testing.assert_array_equal(mesh.faces, [[2, 0, 1]])
 
@@ -331,7 +312,7 @@ def test_errors_are_scanline_errors():
     ],
 )
 def test_error_messages(tmp_path, text, message):
-    path = write(tmp_path, "case.obj", text)
+    path = write_file(tmp_path, "case.obj", text)
     assert mesh_error(path) == f"case.obj: {message}"
 
 
@@ -517,7 +498,7 @@ def test_obj_without_vn_gets_area_weighted_normals_shared_across_split_vertices(
     # The same configuration as above, with vertex 0 split by two different vt.
     text = ("v 0 0 0\nv 2 0 0\nv 0 2 0\nv 0 0 1\nv 1 0 0\nvt 0 0\nvt 1 1\n"
             "f 1/1 2/1 3/1\nf 1/2 4/2 5/2\n")
-    mesh = load_obj(write(tmp_path, "split.obj", text))
+    mesh = load_obj(write_file(tmp_path, "split.obj", text))
     origin = np.flatnonzero(np.all(mesh.positions == 0, axis=1))
     assert len(origin) == 2
     for i in origin:
@@ -653,7 +634,7 @@ def test_generated_polygon_obj_with_relative_indices(tmp_path):
         quads = (f"f {c - 2 * w}//-1 {c + 1 - 2 * w}//-1 {c + 1 - w}//-1 {c - w}//-1"
                  for c in range(columns))
         text.append("\n".join(quads))
-    mesh = load_obj(write(tmp_path, "quads.obj", "\n".join(text) + "\n"))
+    mesh = load_obj(write_file(tmp_path, "quads.obj", "\n".join(text) + "\n"))
     assert len(mesh.faces) == 2 * rows * columns
     fn = face_normals(mesh.positions, mesh.faces)
     np.testing.assert_allclose(fn, np.tile([0.0, 0.0, 1.0], (len(fn), 1)))
@@ -951,7 +932,7 @@ def load_mesh_error(path):
 
 def test_load_mesh_reads_obj_with_load_obj(tmp_path):
     expected = load_obj(DATA / "cube_hard.obj")
-    for path in (DATA / "cube_hard.obj", write(tmp_path, "CUBE.OBJ",
+    for path in (DATA / "cube_hard.obj", write_file(tmp_path, "CUBE.OBJ",
                                               (DATA / "cube_hard.obj").read_bytes())):
         mesh = load_mesh(path)
         assert mesh.name == path.name
@@ -964,7 +945,7 @@ def test_load_mesh_ply_with_normals_keeps_them(tmp_path):
     normals = np.random.default_rng(8).normal(size=(6, 3)).astype(np.float32)
     normals[3] = 0.0  # a zero-length file normal: smooth instead, as in OBJ
     uvs = np.random.default_rng(9).random((6, 2)).astype(np.float32)
-    path = write(tmp_path, "n.PLY", ply_bytes(positions, FAN_FACES, normals, uvs))
+    path = write_file(tmp_path, "n.PLY", ply_bytes(positions, FAN_FACES, normals, uvs))
     mesh = load_mesh(path)
     check_contract(mesh)
     assert mesh.name == "n.PLY"
@@ -983,7 +964,7 @@ def test_load_mesh_ply_with_normals_keeps_them(tmp_path):
 def test_load_mesh_ply_without_normals_gets_smooth_ones(tmp_path):
     trimesh = pytest.importorskip("trimesh")
     positions = fan_positions()
-    path = write(tmp_path, "nn.ply", ply_bytes(positions, FAN_FACES))
+    path = write_file(tmp_path, "nn.ply", ply_bytes(positions, FAN_FACES))
     mesh = load_mesh(path)
     check_contract(mesh)
     np.testing.assert_array_equal(mesh.positions, positions)
@@ -1000,7 +981,7 @@ def test_load_mesh_ply_without_normals_gets_smooth_ones(tmp_path):
 
 def test_load_mesh_ply_with_per_face_uvs_splits_seams_and_keeps_normals(tmp_path):
     """Faces with a texcoord list: vertices split at UV seams carry the file's normals."""
-    path = write(tmp_path, "wedge.ply", HEADER.replace("vertex 3", "vertex 4").replace(
+    path = write_file(tmp_path, "wedge.ply", HEADER.replace("vertex 3", "vertex 4").replace(
         "element face 1\nproperty list uchar int vertex_indices\n",
         "element face 2\nproperty list uchar int vertex_indices\n"
         "property list uchar float texcoord\n").format(
@@ -1024,7 +1005,7 @@ def test_load_mesh_stl_written_by_trimesh(tmp_path):
     trimesh = pytest.importorskip("trimesh")
     positions = fan_positions()[:5].astype(np.float32).astype(np.float64)
     source = trimesh.Trimesh(positions, FAN_FACES, process=False)
-    path = write(tmp_path, "fan.stl", trimesh.exchange.stl.export_stl(source))
+    path = write_file(tmp_path, "fan.stl", trimesh.exchange.stl.export_stl(source))
     mesh = load_mesh(path)
     check_contract(mesh)
     assert mesh.uvs is None
@@ -1105,7 +1086,7 @@ HEADER = ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty f
     ],
 )
 def test_load_mesh_errors(tmp_path, name, text, message):
-    assert load_mesh_error(write(tmp_path, name, text)) == f"{name}: {message}"
+    assert load_mesh_error(write_file(tmp_path, name, text)) == f"{name}: {message}"
 
 
 @pytest.mark.parametrize("name, data", [
@@ -1116,7 +1097,7 @@ def test_load_mesh_errors(tmp_path, name, text, message):
 ])
 def test_load_mesh_error_from_trimesh_is_one_line(tmp_path, name, data):
     """trimesh's own message (or, truncated files, whatever it makes of them)."""
-    message = load_mesh_error(write(tmp_path, name, data))
+    message = load_mesh_error(write_file(tmp_path, name, data))
     assert message.startswith(f"{name}: cannot read {Path(name).suffix} file: ") or (
         message == f"{name}: no faces")
 
@@ -1132,7 +1113,7 @@ def test_load_mesh_without_trimesh_says_so(tmp_path, monkeypatch):
     import renderer.meshes
 
     monkeypatch.setattr(renderer.meshes, "_trimesh_formats", lambda: ())
-    path = write(tmp_path, "x.ply", ply_bytes(fan_positions(), FAN_FACES))
+    path = write_file(tmp_path, "x.ply", ply_bytes(fan_positions(), FAN_FACES))
     assert load_mesh_error(path) == (
         "x.ply: reading .ply files needs trimesh (not installed)")
     assert load_mesh_error(tmp_path / "x.xyz") == (
@@ -1143,11 +1124,11 @@ def test_scene_mesh_goes_through_load_mesh(tmp_path):
     from renderer.errors import SceneError
     from renderer.scene import scene_from_dict
 
-    write(tmp_path, "fan.ply", ply_bytes(fan_positions(), FAN_FACES))
+    write_file(tmp_path, "fan.ply", ply_bytes(fan_positions(), FAN_FACES))
     scene = scene_from_dict({"objects": [{"mesh": "fan.ply"}]}, source="s.yaml",
                             base_dir=tmp_path)
     np.testing.assert_array_equal(scene.objects[0].mesh.positions, fan_positions())
-    write(tmp_path, "points.xyz", "0 0 0\n")
+    write_file(tmp_path, "points.xyz", "0 0 0\n")
     with pytest.raises(SceneError) as info:
         scene_from_dict({"objects": [{"mesh": "points.xyz"}]}, source="s.yaml",
                         base_dir=tmp_path)

@@ -42,7 +42,7 @@ import renderer
 from renderer import images
 from renderer.scene import scene_from_dict
 
-from conftest import assert_agrees_with_gl, model
+from conftest import assert_agrees_with_gl, erode, fine_detail, model
 
 SIZE = 256
 BACKGROUND = [0.0, 0.0, 0.3]   # no model pixel is this blue: the coverage mask is exact
@@ -100,15 +100,6 @@ def save(image, tmp_path, name):
 def coverage(image):
     """The pixels that are not the background colour."""
     return ~(image == BACKGROUND8).all(axis=2)
-
-
-def erode(mask, steps=1):
-    """The mask shrunk by ``steps`` pixels (4-neighbourhood; outside the image is off)."""
-    m = mask.copy()
-    for _ in range(steps):
-        p = np.pad(m, 1)
-        m = m & p[:-2, 1:-1] & p[2:, 1:-1] & p[1:-1, :-2] & p[1:-1, 2:]
-    return m
 
 
 def outside(background):
@@ -207,15 +198,6 @@ def texture_at_centroids(obj_path, texture_path, camera, min_cos=0.5):
 
 def luminance_correlation(a, b):
     return float(np.corrcoef(a.mean(axis=1), b.mean(axis=1))[0, 1])
-
-
-def fine_detail(image, mask):
-    """RMS of the luminance's discrete Laplacian over ``mask``: the energy of detail at
-    the scale of a pixel."""
-    lum = image.astype(np.float64).mean(axis=2)
-    p = np.pad(lum, 1, mode="edge")
-    lap = 4 * lum - p[:-2, 1:-1] - p[2:, 1:-1] - p[1:-1, :-2] - p[1:-1, 2:]
-    return float(np.sqrt((lap[mask] ** 2).mean()))
 
 
 def rms(a, b, mask):

@@ -31,53 +31,29 @@ reference there: affine interpolation of clipped triangles (see benchmarks/openg
 """
 import shutil
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import renderer
-from renderer import images, textures
+from renderer import textures
 from renderer.benchmarks.opengl import GL_WRAP, GLRenderer, resolve
 from renderer.errors import SceneError
 from renderer.scene import scene_from_dict
 
-ROOT = Path(__file__).resolve().parents[1]
-
-MIN_PSNR = 40.0
-EDGE_TOLERANCE = 8          # of 255
-MAX_EDGE_FRACTION = 0.005   # of the pixels
+# The bar (conftest.assert_agrees_with_gl, which tests/test_models.py meets too): PSNR
+# >= 40 dB, at most 0.5% of the pixels over 8/255. The gl fixture (one GLRenderer per
+# session, skipped with its reason) is conftest's.
+from conftest import SCENES
+from conftest import assert_agrees_with_gl as assert_agrees
 
 SIZE = {"width": 128, "height": 96, "background": [0.1, 0.1, 0.15]}
-
-
-@pytest.fixture(scope="module")
-def gl():
-    r = GLRenderer()
-    ok, reason = r.available()
-    if not ok:
-        pytest.skip(f"OpenGL reference unavailable: {reason}")
-    yield r
-    r.close()
 
 
 def scene(base_dir=".", **data):
     """A validated Scene from keyword sections, at the small test size by default; paths
     (textures, meshes) relative to ``base_dir``."""
     return scene_from_dict({"image": SIZE, **data}, source="<test_opengl>", base_dir=base_dir)
-
-
-def assert_agrees(ours, theirs, name, tmp_path):
-    """The bar: PSNR >= 40 dB and at most 0.5% of pixels over 8/255; the pair and their
-    difference are written to tmp_path for a look when it fails."""
-    assert theirs.shape == ours.shape
-    d = images.compare(ours, theirs, tolerance=EDGE_TOLERANCE, max_fraction=MAX_EDGE_FRACTION)
-    picture = tmp_path / f"{name}.png"
-    images.write_image(np.concatenate(
-        [ours, theirs, images.diff_image(ours, theirs, EDGE_TOLERANCE)], axis=1), picture)
-    why = f"{name}: " + "; ".join(images.format_diff(d)) + f" (ours | GL | diff: {picture})"
-    assert d.psnr >= MIN_PSNR, why
-    assert d.agree, why
 
 
 # Scene data by case name, built in the test (a broken scene fails its case, not the module).
@@ -258,7 +234,7 @@ def texture_dir(tmp_path_factory):
     root = tmp_path_factory.mktemp("gl_textures")
     (root / "textures").mkdir()
     for name in PROJECT_TEXTURES:
-        shutil.copy(ROOT / "scenes" / "textures" / name, root / "textures" / name)
+        shutil.copy(SCENES / "textures" / name, root / "textures" / name)
     rng = np.random.default_rng(7)
     Image.fromarray(rng.integers(0, 256, (8, 8, 3), dtype=np.uint8), "RGB").save(
         root / "textures" / "tile8.png")
@@ -434,7 +410,7 @@ def test_gl_textures_hold_our_texels_and_levels(gl, texture_dir):
     import ctypes
 
     from renderer.benchmarks.opengl import _gl_function
-    levels = textures.load_texture(ROOT / "scenes" / "textures" / "checker_npot.png",
+    levels = textures.load_texture(SCENES / "textures" / "checker_npot.png",
                                    "trilinear", "mirror").levels
     assert len(levels) == 8 and levels[-1].shape == (1, 1, 3)
     tex = gl.texture(levels, "trilinear", "mirror")

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 #: Where each installed package's source folder is in the repository.
 SOURCE_FOLDERS = {"renderer": ROOT / "renderer", "renderer/cli": ROOT / "cli",
                   "renderer/benchmarks": ROOT / "benchmarks"}

@@ -4,7 +4,6 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numba
 import pytest
@@ -13,7 +12,8 @@ from renderer import pipeline, precompile, variants
 from renderer.raster import scanline
 from renderer.scene import load_scene
 
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import ROOT
+
 SCENES = ["shading_modes.yaml", "textures_maps.yaml", "painter.yaml",
           "procedural_bump.yaml", "textures_phong_map.yaml"]
 

@@ -3,7 +3,6 @@ reference Java implementation written here, its octave sums, the colour maps, ea
 pattern against a numpy computation of its definition, the height gradient for bump
 maps, the flat row the kernels read, and the scene syntax ``{procedural: NAME, ...}``."""
 import math
-import pathlib
 
 import numpy as np
 import pytest
@@ -18,6 +17,8 @@ from renderer.scene import (
     describe,
     load_scene,
 )
+
+from conftest import write_file
 
 # --------------------------------------------------------------------------- the reference
 #
@@ -632,15 +633,8 @@ def test_no_reference_counting_in_a_callers_loop():
 # --------------------------------------------------------------------------- scenes
 
 
-def write(directory, name, text):
-    path = pathlib.Path(directory) / name
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
-    return path
-
-
 def scene(tmp_path, text, overrides=()):
-    return load_scene(write(tmp_path, "scene.yaml", text), overrides)
+    return load_scene(write_file(tmp_path, "scene.yaml", text), overrides)
 
 
 def error(tmp_path, text, overrides=()):
@@ -711,7 +705,7 @@ def test_scene_bump_map_procedural(tmp_path):
 
 
 def test_scene_procedural_needs_no_texture_coordinates(tmp_path):
-    write(tmp_path, "plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    write_file(tmp_path, "plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     s = scene(tmp_path, "objects:\n  - mesh: plain.obj\n    material: {texture: {procedural: "
                         "noise}, specular: {procedural: stripes}, bump_map: {procedural: wood}}\n")
     assert s.objects[0].mesh.uvs is None

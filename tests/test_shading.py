@@ -5,17 +5,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from renderer import meshes, pipeline, shading, transforms
-from renderer.scene import scene_from_dict
+from renderer import meshes, shading, transforms
 
-
-def render(data, threads=1):
-    return pipeline.render(scene_from_dict(data), threads=threads)
-
-
-def unit(v):
-    v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v)
+from conftest import render_dict as render
+from conftest import unit
 
 
 def contract_colour(p, n, v, mat, lights):
@@ -85,6 +78,27 @@ def project(cam, width, height, p):
     return transforms.to_window(c[:2] / c[3], width, height)
 
 
+def plane_mask(cam, width, height, size, z=0.0, margin=1e-3):
+    """The pixels whose centre ray meets the square facing_plane(size, z) between the
+    near and far planes, from the camera's inverse matrix rather than the rasteriser;
+    and the pixels whose ray passes within ``margin`` of its outline (left out of an
+    exact comparison)."""
+    inv = np.linalg.inv(camera_matrices(cam, width, height))
+    j, i = np.mgrid[0:height, 0:width]
+    ndc = np.stack([2 * (i + 0.5) / width - 1, 1 - 2 * (j + 0.5) / height], axis=-1)
+    a = np.concatenate([ndc, np.full((height, width, 1), -1.0), np.ones((height, width, 1))],
+                       axis=-1) @ inv.T
+    b = np.concatenate([ndc, np.ones((height, width, 1)), np.ones((height, width, 1))],
+                       axis=-1) @ inv.T
+    a, b = a[..., :3] / a[..., 3:], b[..., :3] / b[..., 3:]
+    t = (z - a[..., 2]) / (b[..., 2] - a[..., 2])
+    p = a + t[..., None] * (b - a)
+    reach = np.maximum(np.abs(p[..., 0]), np.abs(p[..., 1]))
+    inside = (t >= 0) & (t <= 1) & (reach < size / 2)
+    edge = np.abs(reach - size / 2) < margin * size
+    return inside, edge
+
+
 def facing_plane(size, z=0.0, subdivisions=1, **extra):
     """The plane primitive turned to face +z (Rx 90 takes +y to +z)."""
     obj = {"primitive": {"type": "plane", "size": size, "subdivisions": subdivisions},
@@ -131,20 +145,29 @@ def test_phong_pixels_match_the_formula(projection):
 
 
 def test_phong_each_term_matters():
-    # The same scene with one light at a time: each light changes the centre pixel.
+    # The same scene with one light more at a time: each light adds its own term to the
+    # centre pixel, by the amount the formula gives for that light alone (at least 3
+    # levels in some channel here), and takes nothing away in any channel.
     width = height = 33
     cam = {"eye": [0, 0, 4]}
+    n = v = np.array([0.0, 0, 1])
     base = None
     for k in range(len(LIGHTS) + 1):
         lights = LIGHTS[:k]
         img = render({"image": {"width": width, "height": height}, "camera": cam,
                       "lights": lights, "objects": [facing_plane(20.0, material=PHONG)]})
-        c = contract_colour(np.zeros(3), np.array([0.0, 0, 1]), np.array([0.0, 0, 1]),
-                            PHONG, lights)
-        assert_pixel(img[16, 16], c, f"lights {[l['type'] for l in lights]}")
+        c = contract_colour(np.zeros(3), n, v, PHONG, lights)
+        where = f"lights {[l['type'] for l in lights]}"
+        assert_pixel(img[16, 16], c, where)
         if base is not None:
             assert np.any(img[16, 16] != base)
-        base = img[16, 16]
+            alone = contract_colour(np.zeros(3), n, v, PHONG, [LIGHTS[k - 1]])
+            assert (alone >= 0).all() and 255 * alone.max() >= 3, where
+            step = img[16, 16].astype(np.int64) - base
+            assert (step >= 0).all(), f"{where}: a light darkened the pixel by {step}"
+            # The pixel grows by the light's own term (one level of rounding either way).
+            assert np.abs(step - 255 * alone).max() <= 1, (where, step, 255 * alone)
+        base = img[16, 16].astype(np.int64)
 
 
 # ------------------------------------------------------------------------ gouraud, flat, unlit
@@ -243,6 +266,10 @@ def test_unlit_is_the_diffuse_colour(lights):
                                                            "specular": 1.0})]})
     plane = np.any(img != (0, 0, 255), axis=2)
     assert plane.sum() > 20
+    # ... exactly the pixels whose centres see the square (8 x 8 here).
+    expected, edge = plane_mask({"eye": [0, 0, 4]}, 20, 20, 2.0)
+    assert not edge.any() and expected.sum() == 64
+    np.testing.assert_array_equal(plane, expected)
     assert np.all(img[plane] == (51, 140, 204))     # round(255 * [0.2, 0.55, 0.8])
 
 
@@ -258,6 +285,9 @@ def test_empty_lights_make_lit_materials_black(mode):
                                                            "specular": 0.5})]})
     plane = np.any(img != 128, axis=2)
     assert plane.sum() > 20
+    expected, edge = plane_mask({"eye": [0, 0, 4]}, 20, 20, 2.0)
+    assert not edge.any() and expected.sum() == 64
+    np.testing.assert_array_equal(plane, expected)   # black, and only on the plane
     assert np.all(img[plane] == 0)
     assert tuple(img[0, 0]) == (128, 128, 128)
 
@@ -302,6 +332,8 @@ def test_specular_only_where_n_dot_l_is_positive_pipeline():
                   "objects": [facing_plane(40.0, material=mat)]})
     plane = np.any(img != (0, 0, 255), axis=2)
     assert plane.sum() > 100
+    expected, edge = plane_mask({"eye": [10, 0, 1], "target": [0, 0, 0]}, 40, 30, 40.0)
+    np.testing.assert_array_equal(plane[~edge], expected[~edge])
     assert np.all(img[plane] == 13)                # round(255 * 0.1 * 0.5) = round(12.75)
     # Sanity: a naive specular would be bright here.
     n, l = np.array([0.0, 0, 1]), -unit(lights[1]["direction"])
@@ -323,6 +355,8 @@ def test_shininess_zero_pipeline():
                   "objects": [facing_plane(40.0, material=mat)]})
     plane = np.any(img != (0, 0, 255), axis=2)
     assert plane.sum() > 100
+    expected, edge = plane_mask({"eye": [10, 0, 1], "target": [0, 0, 0]}, 40, 30, 40.0)
+    np.testing.assert_array_equal(plane[~edge], expected[~edge])
     n = np.array([0.0, 0, 1])
     for j, i in np.argwhere(plane)[::7]:
         p = pixel_on_plane(cam, width, height, i, j, (0, 0, 0), n)

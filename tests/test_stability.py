@@ -7,12 +7,12 @@ against the exact (integer) one.
 """
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from renderer.cli.main import main
 from renderer.diagnostics import stability
+
+from conftest import invoke
 
 
 def explain(result):
@@ -133,7 +133,7 @@ def _fake(passed):
 @pytest.mark.parametrize("passed, code", [(True, 0), (False, 1)])
 def test_command_prints_the_table_and_exits_by_verdict(monkeypatch, passed, code):
     monkeypatch.setattr(stability, "CASES", (_fake(True), _fake(passed)))
-    result = CliRunner().invoke(main, ["stability"])
+    result = invoke("stability")
     assert result.exit_code == code, result.output
     lines = result.output.splitlines()
     assert lines[0].split() == ["case", "property", "figure", "verdict"]
@@ -143,13 +143,13 @@ def test_command_prints_the_table_and_exits_by_verdict(monkeypatch, passed, code
 
 
 def test_command_runs_a_real_case_and_selects_by_name():
-    result = CliRunner().invoke(main, ["stability", "-k", "light_direction_zero"])
+    result = invoke("stability", "-k", "light_direction_zero")
     assert result.exit_code == 0, result.output
     assert "zero light direction" in result.output and "1 passed, 0 failed" in result.output
-    listed = CliRunner().invoke(main, ["stability", "--list"])
+    listed = invoke("stability", "--list")
     assert listed.exit_code == 0
     assert len(listed.output.splitlines()) == len(stability.CASES)
-    none = CliRunner().invoke(main, ["stability", "-k", "no_such_case"])
+    none = invoke("stability", "-k", "no_such_case")
     assert none.exit_code == 2
 
 

@@ -6,6 +6,8 @@ import renderer
 from renderer import images
 from renderer.scene import scene_from_dict
 
+from conftest import assert_agrees_with_gl, erode, fine_detail
+
 
 def quad_scene(tmp_path, material, **render):
     """A plane turned to face the camera, filling the middle of a 64x64 image; u runs
@@ -68,14 +70,41 @@ def test_flat_normal_map_leaves_the_image_unchanged(tmp_path, monkeypatch):
     assert plain.max() > 100  # the sphere is lit
 
 
-def test_normal_map_changes_the_image(tmp_path):
+def bumpy_normal_map(tmp_path):
+    """32 x 32 random tangent-space normals, tilted up to about 20 degrees."""
     rng = np.random.default_rng(3)
     bumpy = rng.integers(60, 200, (32, 32, 3)).astype(np.uint8)
     bumpy[..., 2] = 230
     Image.fromarray(bumpy).save(tmp_path / "bumpy.png")
-    plain = renderer.render(lit_scene(tmp_path, {}))
-    mapped = renderer.render(lit_scene(tmp_path, {"normal_map": "bumpy.png"}))
+    return "bumpy.png"
+
+
+def test_normal_map_changes_the_image(tmp_path):
+    """A random normal map changes the shading, and only as a normal map may: inside the
+    sphere (no background pixel changes, the silhouette stays), as detail at the scale
+    of the map's texels (the plain sphere's shading is smooth). Measured: pixel-scale
+    detail (RMS Laplacian of the luminance) 3.8 plain, 53.8 mapped; mean 190 and 177."""
+    s = lit_scene(tmp_path, {})
+    plain = renderer.render(s)
+    mapped = renderer.render(lit_scene(tmp_path, {"normal_map": bumpy_normal_map(tmp_path)}))
     assert images.compare(mapped, plain, tolerance=8).fraction > 0.05
+    background = np.floor(255 * np.asarray(s.image.background) + 0.5)
+    sphere = ~(plain == background).all(axis=2)
+    assert sphere.sum() > 1000
+    assert (~(mapped == background).all(axis=2) == sphere).all()    # the silhouette stays
+    assert (mapped[~sphere] == plain[~sphere]).all()
+    inner = erode(sphere, 2)
+    smooth, detailed = fine_detail(plain, inner), fine_detail(mapped, inner)
+    assert smooth < 8 and detailed > 4 * smooth, (smooth, detailed)
+    # Tilted normals redistribute the light; they do not add much or take much away.
+    assert abs(mapped[inner].mean() - plain[inner].mean()) < 0.15 * plain[inner].mean()
+
+
+def test_normal_mapped_sphere_agrees_with_opengl(gl, tmp_path):
+    """The same normal-mapped sphere against the OpenGL reference (its tangent frame and
+    map lookup written again in GLSL): measured 44.5 dB, 1 pixel (0.014%) over 8/255."""
+    s = lit_scene(tmp_path, {"normal_map": bumpy_normal_map(tmp_path)})
+    assert_agrees_with_gl(renderer.render(s), gl.render(s), "normal_mapped_sphere", tmp_path)
 
 
 def test_affine_differs_from_perspective_only_inside_triangles(tmp_path):
@@ -98,3 +127,32 @@ def test_affine_differs_from_perspective_only_inside_triangles(tmp_path):
                           (affine != bg).any(-1) | (affine == 0).all(-1))
     # ... and the texture inside differs (the classic affine warp).
     assert images.compare(persp, affine, tolerance=0).fraction > 0.05
+    # Against the exact image, by ray casting here: the ray through each pixel centre
+    # meets the plane y = 0 at (x, z); u = x / 4 + 0.5, v = 0.5 - z / 4 (the plane's
+    # layout); the nearest texel of the stripes, drawn as the default diffuse 0.8
+    # (204). Pixels within half a texel of a stripe's edge are left out. Perspective-
+    # correct interpolation gives the exact image (measured: all of 2174 pixels);
+    # affine interpolation does not (measured: 53%, no better than chance).
+    width, height, fov = 80, 60, 60.0
+    eye = np.array([0.0, 1.5, 2.5])
+    forward = np.array([0.0, 0.0, -1.0]) - eye
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    t = np.tan(np.radians(fov) / 2)
+    j, i = np.mgrid[0:height, 0:width]
+    x = (2 * (i + 0.5) / width - 1) * t * width / height
+    y = (1 - 2 * (j + 0.5) / height) * t
+    ray = forward + x[..., None] * right + y[..., None] * up
+    hit = eye + (-eye[1] / ray[..., 1])[..., None] * ray
+    on_plane = (ray[..., 1] < 0) & (np.abs(hit[..., 0]) < 2) & (np.abs(hit[..., 2]) < 2)
+    s_tex = (hit[..., 0] / 4 + 0.5) * 64          # texel column coordinate
+    t_tex = (1 - (0.5 - hit[..., 2] / 4)) * 64    # texel row coordinate, from the top
+    exact = np.where(((np.floor(s_tex) + np.floor(t_tex)) // 8) % 2 == 1, 204, 0)
+    phase = (s_tex + t_tex) % 8
+    clear = on_plane & (np.minimum(phase, 8 - phase) > 0.5)
+    assert clear.sum() > 1500
+    persp_match = (persp[..., 0] == exact)[clear].mean()
+    affine_match = (affine[..., 0] == exact)[clear].mean()
+    assert persp_match > 0.99 and affine_match < 0.8, (persp_match, affine_match)
