@@ -573,6 +573,13 @@ def test_spot(name, faces):
     _, group = np.unique(mesh.positions, axis=0, return_inverse=True)
     group = group.reshape(-1)
     assert len(np.unique(group)) < len(mesh.positions)  # the file has UV seams
+    # ... and the seams split vertices only: one distinct position per v line of the
+    # file (its v lines are distinct), one vertex per distinct v/vt pair of the faces.
+    v_lines = [line for line in path.read_text().splitlines() if line.startswith("v ")]
+    pairs = {tuple(corner.split("/")[:2]) for line in path.read_text().splitlines()
+             if line.startswith("f ") for corner in line.split()[1:]}
+    assert len(np.unique(group)) == len(v_lines)
+    assert len(mesh.positions) == len(pairs)
     first = np.zeros(group.max() + 1, dtype=np.int64)
     first[group[::-1]] = np.arange(len(group))[::-1]
     np.testing.assert_array_equal(mesh.normals, mesh.normals[first[group]])
