@@ -165,6 +165,16 @@ def test_sphere_tangents_are_unit_perpendicular_and_point_east():
     seam0 = np.arange(0, len(positions), 24 + 1)[1:-1]
     np.testing.assert_allclose(positions[seam0], positions[seam0 + 24], atol=1e-15)
     assert np.linalg.norm(frames[seam0, :3] - frames[seam0 + 24, :3], axis=1).max() > 0.1
+    # Mirror images exactly: the u = 1 side's faces are the u = 0 side's reflected in
+    # the seam's meridian plane y = 0 (M = diag(1, -1, 1)) with u running the other way,
+    # so t' = -M t = (-t_x, t_y, -t_z); equal (t = east = +y) on the equator only.
+    np.testing.assert_allclose(frames[seam0 + 24, :3], frames[seam0, :3] * [-1, 1, -1],
+                               atol=1e-12)
+    equator = np.abs(positions[seam0, 2]) < 1e-9
+    assert equator.sum() == 1
+    np.testing.assert_allclose(frames[seam0[equator], :3], [[0, 1, 0]], atol=1e-12)
+    differ = np.linalg.norm(frames[seam0, :3] - frames[seam0 + 24, :3], axis=1)
+    assert (differ[~equator] > 0.01).all()
 
 
 def test_fine_sphere_tangents_converge_to_east():
