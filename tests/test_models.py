@@ -27,8 +27,8 @@ expected values computed here independently of it:
 - OpenGL: each render agrees with renderer.benchmarks.opengl.GLRenderer within the bar
   of tests/test_opengl.py (PSNR >= 40 dB, at most 0.5% of pixels over 8/255).
   Measured on llvmpipe (Mesa 22.3), 256 x 256: head 89.9 dB with no pixel over 8,
-  spot 94.1 dB, none over; bunny 54.9 dB, 2 pixels (0.003%) over, at the edges of
-  sub-pixel triangles.
+  spot 94.1 dB, none over (both: at most 1 level anywhere); bunny 57.7 dB, 1 pixel
+  (0.0015%) over, on the silhouette, where sub-pixel triangles meet the edge.
 
 The images are written to the test's tmp_path (name.png) for a look when one fails.
 """
