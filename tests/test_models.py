@@ -28,7 +28,7 @@ expected values computed here independently of it:
   of tests/test_opengl.py (PSNR >= 40 dB, at most 0.5% of pixels over 8/255).
   Measured on llvmpipe (Mesa 22.3), 256 x 256: head 89.9 dB with no pixel over 8,
   spot 94.1 dB, none over (both: at most 1 level anywhere); bunny 57.7 dB, 1 pixel
-  (0.0015%) over: in a crease of the hind leg, where GL's pixel centre falls in a
+  (0.0015%) over: in a crease near the front feet, where GL's pixel centre falls in a
   sub-pixel triangle turned from the light (31, like its neighbours) and ours in the lit
   one beside it (123), the edge-snapping difference tests/test_opengl.py describes.
 
