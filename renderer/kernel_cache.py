@@ -96,18 +96,100 @@ def _cache_dirs():
     return list(PACKAGE.rglob("__pycache__")), PACKAGE / "__pycache__" / MARKER
 
 
+def _drop(dirs):
+    for folder in dirs:
+        for pattern in ("*.nbi", "*.nbc"):
+            for stale in folder.glob(pattern):
+                stale.unlink(missing_ok=True)
+
+
+def _writable(folder):
+    """Whether files can be made in ``folder`` (made if missing), as Numba needs."""
+    import tempfile
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
+
+
+def _say(text):
+    import sys
+
+    print(f"scanline: {text}", file=sys.stderr)
+
+
+def _no_writable_cache():
+    """Neither the package's own __pycache__ nor Numba's user-wide cache folder can be
+    written (a read-only install and home): kernels go to a temporary folder of this
+    process instead, removed at exit, and that is said once on stderr. Without this,
+    every ``cache=True`` kernel would fail at import, ``scanline validate`` included."""
+    import atexit
+    import shutil
+    import sys
+    import tempfile
+
+    if os.environ.get("NUMBA_CACHE_DIR") or _writable(PACKAGE / "__pycache__"):
+        return
+    # Numba's user-wide folder (numba.misc.appdirs on Linux and macOS), found without
+    # importing Numba, which `scanline validate` does not need.
+    home = Path(os.path.expanduser("~"))
+    user = (home / "Library" / "Caches" / "numba" if sys.platform == "darwin"
+            else Path(os.environ.get("XDG_CACHE_HOME") or home / ".cache") / "numba")
+    if _writable(user):
+        return
+    try:
+        folder = tempfile.mkdtemp(prefix="scanline-kernels-")
+    except OSError:
+        return
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    os.environ["NUMBA_CACHE_DIR"] = folder      # read when Numba is imported; children too
+    if "numba" in sys.modules:
+        sys.modules["numba"].config.CACHE_DIR = folder
+    _say("no writable kernel cache (the install and home are read-only); kernels "
+         "compile in memory for this run")
+
+
 def check():
-    """Drop cached kernels compiled from other sources than the present ones."""
+    """Drop cached kernels compiled from other sources than the present ones, and find
+    a writable place for the cache if the usual ones are not."""
+    _no_writable_cache()
     try:
         digest = source_digest()
         dirs, marker = _cache_dirs()
         if marker.exists() and marker.read_text() == digest:
             return
-        for folder in dirs:
-            for pattern in ("*.nbi", "*.nbc"):
-                for stale in folder.glob(pattern):
-                    stale.unlink(missing_ok=True)
+        _drop(dirs)
         marker.parent.mkdir(parents=True, exist_ok=True)
         marker.write_text(digest)
     except OSError:
-        pass  # a read-only install: Numba then compiles in memory, nothing is stale
+        pass  # a read-only cache: Numba does not use it, nothing is stale
+
+
+def _from_cache_loading(exc):
+    """Whether ``exc`` was raised while Numba read a cached kernel."""
+    tb = exc.__traceback__
+    while tb is not None:
+        name = tb.tb_frame.f_code.co_filename
+        if name.endswith(os.path.join("numba", "core", "caching.py")):
+            return True
+        tb = tb.tb_next
+    return False
+
+
+def recovering(call):
+    """``call()``, but if reading a cached kernel fails (a corrupt or truncated file:
+    an UnpicklingError, an EOFError, ...), drop this package's cached kernels, say so in
+    one line on stderr, and call again: the kernels compile anew."""
+    try:
+        return call()
+    except Exception as exc:       # noqa: BLE001 - only Numba's cache reading is handled
+        if not _from_cache_loading(exc):
+            raise
+        dirs, _ = _cache_dirs()
+        _drop(dirs)
+        _say(f"a cached kernel could not be read ({type(exc).__name__}); the cache was "
+             "dropped and the kernels compile again")
+        return call()

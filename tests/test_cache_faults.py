@@ -1,0 +1,59 @@
+"""A kernel cache that cannot be written, or holds a corrupt file, never breaks a run."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, SCENES
+from renderer import images, kernel_cache
+
+SCENE = SCENES / "orthographic.yaml"
+
+
+def _read_only(paths, command):
+    """``command`` in a mount namespace of its own where ``paths`` are read-only (bind
+    mounts): a read-only install and home, as a locked-down machine has them, which
+    file modes cannot give a root process."""
+    import shlex
+
+    mounts = " && ".join(f"mount --bind {shlex.quote(str(p))} {shlex.quote(str(p))} && "
+                         f"mount -o remount,bind,ro {shlex.quote(str(p))}" for p in paths)
+    return ["unshare", "--mount", "sh", "-c",
+            f"{mounts} && exec {' '.join(shlex.quote(str(c)) for c in command)}"]
+
+
+def test_no_writable_cache_compiles_in_memory_and_says_so(tmp_path):
+    home = tmp_path / "home"
+    home.mkdir()
+    out = tmp_path / "out"
+    out.mkdir()
+    package = Path(kernel_cache.PACKAGE)
+    locked = [package, home]
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")}
+    env["HOME"] = str(home)
+    probe = subprocess.run(_read_only(locked, ["touch", package / "probe"]), env=env,
+                           capture_output=True, text=True)
+    if "Read-only file system" not in probe.stderr:
+        pytest.skip(f"cannot make a read-only mount here (unshare: {probe.stderr.strip()})")
+    for args in (["validate", SCENE], ["render", SCENE, "-o", out / "o.png"]):
+        done = subprocess.run(_read_only(locked, [sys.executable, "-m", "renderer.cli.main",
+                                                  *args]),
+                              env=env, capture_output=True, text=True, cwd=out, timeout=600)
+        assert done.returncode == 0, done.stderr
+        notes = [l for l in done.stderr.splitlines() if l.startswith("scanline: ")]
+        assert len(notes) == 1 and "no writable kernel cache" in notes[0], done.stderr
+        assert "Traceback" not in done.stderr
+    assert np.array_equal(images.read_image(out / "o.png"),
+                          images.read_image(ROOT / "tests" / "golden" / "orthographic.png"))
+    assert not (home / ".cache").exists()
+
+
+def test_recovering_leaves_other_errors_alone():
+    def fails():
+        raise ValueError("not the cache")
+
+    with pytest.raises(ValueError, match="not the cache"):
+        kernel_cache.recovering(fails)
