@@ -87,16 +87,18 @@ def plan(loaded, template, frames):
     if unknown:
         raise OutputError(f"-o {template}: unknown field {{{sorted(unknown)[0]}}}; "
                           "use {scene} and {frame}")
-    video = os.path.splitext(template)[1].lower() in VIDEO_EXTENSIONS
+    ext = os.path.splitext(template)[1].lower()
     jobs, videos, seen = [], [], {}
     for name, scene in loaded:
         numbers = animation.frame_numbers(scene, frames)
         if not numbers:
             raise OutputError(f"{scene.source}: --frames selects none of its "
                               f"{animation.frame_numbers(scene).stop} frames")
-        if video:
+        size = (scene.image.width, scene.image.height)
+        # A GIF of one frame is a still image; an .mp4 is always a video.
+        if ext == ".mp4" or (ext in VIDEO_EXTENSIONS and len(numbers) > 1):
             path = output_for(template, name, 0, 1)
-            _check_video_path(path)
+            _check_video_path(path, size)
             anim = getattr(scene, "animation", None)
             fps = anim.fps if anim is not None else 24
             own = [Job(name, f, scene) for f in numbers]
@@ -107,7 +109,7 @@ def plan(loaded, template, frames):
             outputs = []
             for f in numbers:
                 path = output_for(template, name, f, len(numbers))
-                images.check_output_path(path)
+                images.check_output_path(path, size)
                 job = Job(name, f, scene, path)
                 jobs.append(job)
                 outputs.append((path, job))
@@ -123,10 +125,14 @@ def plan(loaded, template, frames):
     return jobs, videos
 
 
-def _check_video_path(path):
+def _check_video_path(path, size):
     folder = os.path.dirname(path) or "."
     if not os.path.isdir(folder):
         raise OutputError(f"{path}: the folder {folder} does not exist")
+    limit = 65535 if path.lower().endswith(".gif") else 16384   # GIF's fields; H.264's
+    if max(size) > limit:
+        raise OutputError(f"{path}: a video frame can be at most {limit} pixels a side, "
+                          f"this one is {size[0]}x{size[1]}")
     try:
         import imageio.v3  # noqa: F401
     except ImportError as err:

@@ -16,7 +16,26 @@ from .command import Command
 
 
 class _Group(click.Group):
+    """The ``scanline`` group: a usage error (a bad option value, a missing argument) is
+    one line and exit status 2 like every other bad input, and Ctrl-C exits 130 without
+    click's "Aborted!"."""
+
     command_class = Command
+
+    def main(self, args=None, prog_name=None, **extra):
+        try:
+            return super().main(args=args, prog_name=prog_name, standalone_mode=False,
+                                **extra)
+        except click.UsageError as err:
+            hint = f" (try '{err.ctx.command_path} --help')" if err.ctx is not None else ""
+            click.echo(f"error: {err.format_message()}{hint}", err=True)
+            sys.exit(2)
+        except click.ClickException as err:
+            click.echo(f"error: {err.format_message()}", err=True)
+            sys.exit(err.exit_code)
+        except (click.Abort, KeyboardInterrupt):
+            click.echo("interrupted", err=True)
+            sys.exit(130)
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
@@ -83,7 +102,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     loaded = [(Path(path).stem, scene_mod.load_scene(path, overrides)) for path in scenes]
     many = (len(loaded) > 1 or workers or scheduler or frames is not None or resume
             or any(getattr(s, "animation", None) is not None for _, s in loaded)
-            or os.path.splitext(output)[1].lower() in batch.VIDEO_EXTENSIONS)
+            or os.path.splitext(output)[1].lower() == ".mp4")
     if many:
         if stats:
             raise click.UsageError("--stats reports one image; render one scene for it")
@@ -96,7 +115,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
         sys.exit(status)
     (_, loaded), = loaded
     scene = scenes[0]
-    images.check_output_path(output)
+    images.check_output_path(output, (loaded.image.width, loaded.image.height))
     from renderer import pipeline, precompile, variants
 
     variant = variants.variant_for(loaded)
@@ -158,6 +177,9 @@ def diff(a, b, tolerance, max_fraction, output):
     """Compare images A and B: exit 0 when they agree within the limits, 1 otherwise."""
     from renderer import images
 
+    if max_fraction != max_fraction:
+        raise click.BadParameter("must be a number between 0 and 1, got nan",
+                                 param_hint="--max-fraction")
     if output:
         images.check_output_path(output)
     first, second = images.read_image(a), images.read_image(b)

@@ -22,6 +22,7 @@ import io
 import math
 import os
 import stat
+import struct
 import tempfile
 import warnings
 from dataclasses import dataclass
@@ -105,7 +106,12 @@ def _known_extensions_text():
     return ", ".join(shown)
 
 
-def check_output_path(path):
+#: The largest width and height each format's file can hold (Pillow raises after the
+#: render otherwise): TGA, GIF and the JPEG library store 16-bit sizes, WebP 14-bit.
+MAX_SIDE = {"TGA": 65535, "GIF": 65535, "JPEG": 65500, "WEBP": 16383}
+
+
+def check_output_path(path, size=None):
     """Check, before rendering, that an image can be written to ``path``.
 
     Parameters
@@ -113,6 +119,8 @@ def check_output_path(path):
     path : str or os.PathLike
         The output file. Its folder must exist and be writable, and its extension
         (case-insensitive) must name a format Pillow can write RGB images in.
+    size : (width, height), optional
+        The image's size, checked against the format's largest (:data:`MAX_SIDE`).
 
     Returns
     -------
@@ -148,6 +156,10 @@ def check_output_path(path):
         )
     if not os.access(shown_folder, os.W_OK | os.X_OK):
         raise OutputError(f"{name}: folder '{shown_folder}' is not writable")
+    limit = MAX_SIDE.get(fmt)
+    if size is not None and limit is not None and max(size) > limit:
+        raise OutputError(f"{name}: {fmt} holds images up to {limit} pixels a side, "
+                          f"this one is {size[0]}x{size[1]}")
     return fmt
 
 
@@ -299,7 +311,7 @@ def encode_image(array, path):
     try:
         Image.fromarray(np.ascontiguousarray(array)).save(buffer, format=fmt,
                                                            **SAVE_OPTIONS.get(fmt, {}))
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, OverflowError, struct.error) as exc:  # an encoder's limits
         raise OutputError(f"{name}: cannot write image: {_reason(exc)}") from exc
     return buffer.getvalue()
 

@@ -80,3 +80,25 @@ def test_the_memory_check_counts_every_sample_of_a_supersampled_image(tmp_path, 
     assert result.exit_code == 2, result.output
     assert "at 16 samples" in result.output and images._format_bytes(needed) in result.output
     assert not (tmp_path / "b.png").exists()
+
+
+@pytest.mark.parametrize("ext, limit", [(".tga", 65535), (".jpg", 65500), (".webp", 16383)])
+def test_a_size_the_format_cannot_hold_is_refused_before_rendering(tmp_path, ext, limit):
+    path = tmp_path / "wide.yaml"
+    path.write_text(f"image: {{width: {limit + 1}, height: 2}}\n"
+                    "objects:\n  - primitive: {type: sphere}\n")
+    result = CliRunner().invoke(main, ["render", str(path), "-o", str(tmp_path / f"w{ext}")])
+    assert result.exit_code == 2
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and f"holds images up to {limit} pixels a side" in lines[0]
+    assert list(tmp_path.iterdir()) == [path]
+
+
+def test_usage_errors_are_one_line_exit_2(tmp_path):
+    for args in (["diff", "a.png", "b.png", "--max-fraction", "nan"], ["render"],
+                 ["render", "x.yaml", "-o", "x.png", "--threads", "0"]):
+        result = CliRunner().invoke(main, args)
+        assert result.exit_code == 2, result.output
+        lines = result.output.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: "), result.output
+        assert "--help" in lines[0]
