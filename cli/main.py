@@ -4,6 +4,7 @@ Every error caused by input is one line on standard error naming the file and th
 or line, with exit status 2; ``diff`` exits 1 when images differ beyond the limits.
 """
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -201,6 +202,12 @@ from renderer.cli.check import check_command  # noqa: E402
 main.add_command(check_command)
 
 
+def _terminated(signum, _frame):
+    """SIGTERM: unwind like Ctrl-C (temporary files removed, children stopped), 143."""
+    click.echo("terminated", err=True)
+    raise SystemExit(128 + signum)
+
+
 def run(argv=None):
     """The ``scanline`` console script: the click group, then a quick exit.
 
@@ -210,11 +217,15 @@ def run(argv=None):
     the command's status instead. Errors that are not exits (a bug's traceback) take the
     normal way out.
     """
+    signal.signal(signal.SIGTERM, _terminated)
     try:
         main.main(args=argv, prog_name="scanline")
         status = 0
     except SystemExit as done:
         status = done.code
+    finally:
+        if "renderer.precompile" in sys.modules:   # no compiling child outlives us
+            sys.modules["renderer.precompile"].stop()
     if status is None:
         status = 0
     elif not isinstance(status, int):

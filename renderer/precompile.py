@@ -101,6 +101,16 @@ def wait(variant):
         child.wait()
 
 
+def stop():
+    """End every child still compiling (the parent is stopping: Ctrl-C, SIGTERM), so
+    that none is left orphaned; their half-written cache entries are Numba's to ignore."""
+    while _pending:
+        _, child = _pending.popitem()
+        if child.poll() is None:
+            child.kill()
+        child.wait()
+
+
 def main(argv=None):
     """The child: compile the raster kernel of the variant given as a JSON list."""
     from . import variants
