@@ -40,10 +40,11 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from . import images, textures, transforms, variants
+from .kinds import TEXTURE_FILTERS
 from .pipeline import render
 
 SAMPLES = (1, 2, 3, 4, 8)
-FILTERS = ("nearest", "bilinear", "trilinear")
+FILTERS = tuple(TEXTURE_FILTERS)
 SHADINGS = ("phong_map", "phong")
 BUDGETS = (1, 2, 4, 8)
 #: Pixels with a channel off by more than this (of 255) count in ``over``.

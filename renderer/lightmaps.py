@@ -16,6 +16,7 @@ The accuracy command measures what that costs against ``phong``.
 import numpy as np
 
 from .shading import MAT_AMBIENT, MAT_DIFFUSE, MAT_SHININESS, MAT_SPECULAR
+from .tolerances import MIN_LIGHT_MAP_R2
 
 
 def view_space_normals(size):
@@ -25,7 +26,7 @@ def view_space_normals(size):
     x, y = np.meshgrid(c, c)  # x varies along columns (u), y along rows (v)
     r2 = x * x + y * y
     outside = r2 > 1.0
-    r = np.sqrt(np.maximum(r2, 1e-300))
+    r = np.sqrt(np.maximum(r2, MIN_LIGHT_MAP_R2))
     x = np.where(outside, x / r, x)
     y = np.where(outside, y / r, y)
     z = np.sqrt(np.clip(1.0 - x * x - y * y, 0.0, None))

@@ -81,6 +81,11 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .kinds import (CHECKER, MARBLE, NOISE, PARAM_KINDS, PROCEDURAL_TEXTURES, SMOOTH_STRIPES,
+                    STRIPES, WOOD)
+from .params import Param
+from .tolerances import GRADIENT_STEP
+
 # --------------------------------------------------------------------------- the noise
 
 #: Ken Perlin's reference permutation of 0..255 (ImprovedNoise.java, "permutation").
@@ -258,47 +263,17 @@ STOP_SIZE = 4
 MIN_STOPS = 2
 MAX_STOPS = 8
 
-#: Central differences of :func:`height_gradient` are this far apart in pattern space
-#: (GRADIENT_STEP / scale in object space).
-GRADIENT_STEP = 1e-4
+#: Central differences of :func:`height_gradient` are GRADIENT_STEP apart in pattern space
+#: (GRADIENT_STEP / scale in object space): ``renderer.tolerances.GRADIENT_STEP``.
 
-# Pattern ids (0: no pattern; a zero row evaluates to black).
-STRIPES, SMOOTH_STRIPES, CHECKER, NOISE, MARBLE, WOOD = 1, 2, 3, 4, 5, 6
-
-KINDS = ("float", "int", "vec3", "colour", "colourmap")
+# Pattern ids (0: no pattern; a zero row evaluates to black) and the parameter kinds:
+# their registries are renderer.kinds' (PROCEDURAL_TEXTURES, PARAM_KINDS), re-exported here.
+KINDS = PARAM_KINDS
 
 
-@dataclass(frozen=True)
-class Param:
-    """One parameter of a pattern.
-
-    Attributes
-    ----------
-    default : float, int, tuple of 3 floats, or tuple of (t, (r, g, b)) stops
-    kind : str
-        ``"float"``, ``"int"``, ``"vec3"``, ``"colour"`` (3 numbers >= 0) or
-        ``"colourmap"`` (2 to 8 stops [t, [r, g, b]], t ascending in [0, 1]).
-    slot : int
-        Where :func:`pack` writes it: float and int at ``slot``, vec3 at ``slot`` to
-        ``slot + 2``; a colour is the stop whose t is at ``slot`` (its colour after it),
-        stop k at t = k; a colour map at ``SLOT_STOP_COUNT``.
-    min, max : float or None
-        Bounds (vec3: of every component); None for no bound.
-    exclusive : bool
-        The bounds are strict (> min, < max).
-    unit : bool
-        vec3 only: a direction, non-zero, normalised by :func:`pack`.
-    doc : str
-    """
-
-    default: object
-    kind: str
-    slot: int
-    min: float | None = None
-    max: float | None = None
-    exclusive: bool = False
-    unit: bool = False
-    doc: str = ""
+def _param(default, kind, slot, min=None, max=None, **options):
+    """A pattern's ``Param`` (``renderer.params``), its pack slot given third."""
+    return Param(default, kind, min, max, slot=slot, **options)
 
 
 @dataclass(frozen=True)
@@ -319,14 +294,14 @@ class PatternSpec:
     doc: str
 
 
-_SCALE = Param(1.0, "float", SLOT_SCALE, 0, exclusive=True,
+_SCALE = _param(1.0, "float", SLOT_SCALE, 0, exclusive=True,
                doc="the pattern's frequency: the position is multiplied by it first")
-_OFFSET = Param((0.0, 0.0, 0.0), "vec3", SLOT_OFFSET,
+_OFFSET = _param((0.0, 0.0, 0.0), "vec3", SLOT_OFFSET,
                 doc="added after the scale: p = scale * position + offset")
-_AXIS_X = Param((1.0, 0.0, 0.0), "vec3", SLOT_AXIS, unit=True,
+_AXIS_X = _param((1.0, 0.0, 0.0), "vec3", SLOT_AXIS, unit=True,
                 doc="the direction across the stripes or veins (normalised)")
-_COLOR_A = Param((1.0, 1.0, 1.0), "colour", SLOT_STOPS + STOP_SIZE, doc="t = 1")
-_COLOR_B = Param((0.0, 0.0, 0.0), "colour", SLOT_STOPS, doc="t = 0")
+_COLOR_A = _param((1.0, 1.0, 1.0), "colour", SLOT_STOPS + STOP_SIZE, doc="t = 1")
+_COLOR_B = _param((0.0, 0.0, 0.0), "colour", SLOT_STOPS, doc="t = 0")
 _OCTAVES_MAX = 16
 
 
@@ -335,7 +310,7 @@ def _stripes_params():
         "scale": _SCALE,
         "offset": _OFFSET,
         "axis": _AXIS_X,
-        "width": Param(0.5, "float", SLOT_A, 0, exclusive=True,
+        "width": _param(0.5, "float", SLOT_A, 0, exclusive=True,
                        doc="of one stripe, pattern units"),
         "color_a": _COLOR_A,
         "color_b": _COLOR_B,
@@ -354,7 +329,7 @@ PATTERNS = {
         CHECKER, {
             "scale": _SCALE,
             "offset": _OFFSET,
-            "size": Param(0.5, "float", SLOT_A, 0, exclusive=True,
+            "size": _param(0.5, "float", SLOT_A, 0, exclusive=True,
                           doc="of a cube, pattern units"),
             "color_a": _COLOR_A,
             "color_b": _COLOR_B,
@@ -364,9 +339,9 @@ PATTERNS = {
         NOISE, {
             "scale": _SCALE,
             "offset": _OFFSET,
-            "octaves": Param(1, "int", SLOT_OCTAVES, 1, _OCTAVES_MAX,
+            "octaves": _param(1, "int", SLOT_OCTAVES, 1, _OCTAVES_MAX,
                              doc="1: the raw noise; more: the fractal sum"),
-            "colors": Param(((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0))),
+            "colors": _param(((0.0, (0.0, 0.0, 0.0)), (1.0, (1.0, 1.0, 1.0))),
                             "colourmap", SLOT_STOP_COUNT),
         },
         "t = (octaves(p, octaves) + 1) / 2 through the colour map"),
@@ -375,11 +350,11 @@ PATTERNS = {
             "scale": _SCALE,
             "offset": _OFFSET,
             "axis": _AXIS_X,
-            "frequency": Param(4.0, "float", SLOT_A, doc="of the veins along the axis"),
-            "turbulence": Param(4.0, "float", SLOT_B, doc="how far the veins wander"),
-            "octaves": Param(4, "int", SLOT_OCTAVES, 1, _OCTAVES_MAX,
+            "frequency": _param(4.0, "float", SLOT_A, doc="of the veins along the axis"),
+            "turbulence": _param(4.0, "float", SLOT_B, doc="how far the veins wander"),
+            "octaves": _param(4, "int", SLOT_OCTAVES, 1, _OCTAVES_MAX,
                              doc="of the turbulence"),
-            "colors": Param(((0.0, (0.93, 0.93, 0.9)), (0.75, (0.8, 0.8, 0.82)),
+            "colors": _param(((0.0, (0.93, 0.93, 0.9)), (0.75, (0.8, 0.8, 0.82)),
                              (1.0, (0.3, 0.3, 0.35))), "colourmap", SLOT_STOP_COUNT,
                             doc="light stone, dark veins where t nears 1"),
         },
@@ -388,16 +363,18 @@ PATTERNS = {
         WOOD, {
             "scale": _SCALE,
             "offset": _OFFSET,
-            "axis": Param((0.0, 1.0, 0.0), "vec3", SLOT_AXIS, unit=True,
+            "axis": _param((0.0, 1.0, 0.0), "vec3", SLOT_AXIS, unit=True,
                           doc="of the trunk, through the origin of pattern space"),
-            "ring_frequency": Param(8.0, "float", SLOT_A, 0,
+            "ring_frequency": _param(8.0, "float", SLOT_A, 0,
                                     doc="rings per pattern unit of distance from the axis"),
-            "noise_strength": Param(0.5, "float", SLOT_B, doc="how far the rings wander"),
-            "colors": Param(((0.0, (0.86, 0.62, 0.36)), (0.7, (0.66, 0.42, 0.21)),
+            "noise_strength": _param(0.5, "float", SLOT_B, doc="how far the rings wander"),
+            "colors": _param(((0.0, (0.86, 0.62, 0.36)), (0.7, (0.66, 0.42, 0.21)),
                              (1.0, (0.45, 0.26, 0.11))), "colourmap", SLOT_STOP_COUNT),
         },
         "t = fract(ring_frequency d + noise_strength noise(p)); d = distance from the axis"),
 }
+# The registry of names is renderer.kinds.PROCEDURAL_TEXTURES: the same names, the same ids.
+assert {name: spec.id for name, spec in PATTERNS.items()} == PROCEDURAL_TEXTURES
 
 
 def _check_number(key, value, param):

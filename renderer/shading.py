@@ -20,14 +20,13 @@ import math
 import numpy as np
 from numba import njit
 
+from .kinds import (FLAT, GOURAUD, MATCAP, NORMAL_MAP_SPACES, NORMAL_OBJECT,  # noqa: F401
+                    NORMAL_TANGENT, PHONG, PHONG_MAP, SHADING_MODES, UNLIT)
 from .tolerances import LIGHT_AT_SURFACE, MIN_NORMAL_LENGTH
 from .transforms import unit
 
-# Shading modes, as stored in a material row (the registry of modes: one place).
-# PHONG_MAP and MATCAP light per pixel by one lookup of the normal in a 2D map.
-UNLIT, FLAT, GOURAUD, PHONG, PHONG_MAP, MATCAP = 0, 1, 2, 3, 4, 5
-SHADING_MODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG,
-                 "phong_map": PHONG_MAP, "matcap": MATCAP}
+# Shading modes and normal-map spaces, as stored in a material row: their registries are
+# renderer.kinds' (SHADING_MODES, NORMAL_MAP_SPACES), re-exported here for the kernels.
 
 # Material row layout. Texture columns hold an index into the scene's TexturePack, or -1.
 MAT_MODE = 0
@@ -45,7 +44,6 @@ MAT_LIGHT_MAP = 17   # phong_map: the diffuse-plus-ambient map; matcap: the imag
 MAT_LIGHT_MAP_S = 18  # phong_map: the specular map (-1 for matcap)
 MAT_NORMAL_MATRIX = 19  # 9 columns, row-major: object-space normal maps to world space
 MAT_SIZE = 28
-NORMAL_TANGENT, NORMAL_OBJECT = 0, 1
 
 
 def material_table(materials):

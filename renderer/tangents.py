@@ -17,16 +17,7 @@ Vertices are per corner (a UV seam is two vertices), so seams keep separate fram
 """
 import numpy as np
 
-from .tolerances import MIN_NORMAL_LENGTH
-
-#: A face whose UV determinant |s1 t2 - s2 t1| is at most this fraction of |(s1, t1)|
-#: |(s2, t2)| (the sine of the angle between its UV edges) is degenerate in UV space
-#: and contributes nothing.
-MIN_UV_SINE = 1e-12
-#: A vertex whose tangent after Gram-Schmidt is shorter than this fraction of the sum
-#: of the lengths of the dP/du it accumulated (cancelled, or parallel to the normal) has
-#: no usable tangent and gets a fallback perpendicular to its normal.
-MIN_TANGENT_FRACTION = 1e-9
+from .tolerances import MIN_NORMAL_LENGTH, MIN_TANGENT_FRACTION, MIN_UV_SINE
 
 
 def _unit(vectors, min_length):

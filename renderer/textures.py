@@ -47,15 +47,14 @@ from PIL import Image
 
 from . import fastlog
 from .errors import ScanlineError
+from .kinds import (FILTER_BILINEAR, FILTER_NEAREST, FILTER_TRILINEAR, TEXTURE_FILTERS,  # noqa: F401
+                    TEXTURE_WRAPS, WRAP_CLAMP, WRAP_MIRROR, WRAP_REPEAT)
+from .tolerances import MAX_LOD_RHO2, MIN_LOD_RHO2
 
-# Wrap modes (the registry of modes: one place).
-WRAP_REPEAT, WRAP_CLAMP, WRAP_MIRROR = 0, 1, 2
-WRAP_MODES = {"repeat": WRAP_REPEAT, "clamp": WRAP_CLAMP, "mirror": WRAP_MIRROR}
-
-# Filters (the registry of filters: one place).
-FILTER_NEAREST, FILTER_BILINEAR, FILTER_TRILINEAR = 0, 1, 2
-FILTER_MODES = {"nearest": FILTER_NEAREST, "bilinear": FILTER_BILINEAR,
-                "trilinear": FILTER_TRILINEAR}
+# Wrap modes and filters: their registries are renderer.kinds' (TEXTURE_WRAPS,
+# TEXTURE_FILTERS), under this module's names for the kernels and callers.
+WRAP_MODES = TEXTURE_WRAPS
+FILTER_MODES = TEXTURE_FILTERS
 
 # Column layouts of the pack's tables.
 LEVEL_OFFSET, LEVEL_WIDTH, LEVEL_HEIGHT = 0, 1, 2
@@ -598,7 +597,7 @@ def _rho2(w, h, dudx, dvdx, dudy, dvdy):
 def _rho2_in_range(rho2):
     """Whether lambda = log2(rho^2) / 2 may be taken from rho^2 (no overflow or
     underflow in forming it, and not NaN)."""
-    return 1e-300 < rho2 < 1e300
+    return MIN_LOD_RHO2 < rho2 < MAX_LOD_RHO2
 
 
 @njit(cache=True, forceinline=True)

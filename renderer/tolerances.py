@@ -21,3 +21,25 @@ MIN_NORMAL_LENGTH = 1e-20
 #: in turn; a band is the unit of parallel work, and fixed so images do not depend on the
 #: thread count.
 BAND_ROWS = 16
+#: ``camera.up`` is rejected when the sine of its angle to the view direction is below
+#: this: gluLookAt's basis (a normalised cross product) is meaningless there.
+MIN_UP_SINE = 1e-9
+#: A face whose UV determinant |s1 t2 - s2 t1| is at most this fraction of |(s1, t1)|
+#: |(s2, t2)| (the sine of the angle between its UV edges) is degenerate in UV space
+#: and contributes nothing to the tangents.
+MIN_UV_SINE = 1e-12
+#: A vertex whose tangent after Gram-Schmidt is shorter than this fraction of the sum
+#: of the lengths of the dP/du it accumulated (cancelled, or parallel to the normal) has
+#: no usable tangent and gets a fallback perpendicular to its normal.
+MIN_TANGENT_FRACTION = 1e-9
+#: A procedural bump map's central differences are this far apart in pattern space
+#: (GRADIENT_STEP / scale in object space).
+GRADIENT_STEP = 1e-4
+#: The texture level of detail lambda = log2(rho^2) / 2 is taken from rho^2 only when
+#: rho^2 lies strictly between these (no overflow or underflow in forming it, not NaN);
+#: outside, the base level is used.
+MIN_LOD_RHO2 = 1e-300
+MAX_LOD_RHO2 = 1e300
+#: The squared radius below which a light map's texel centre is not pushed onto the unit
+#: circle by r = sqrt(max(r^2, this)): keeps the division finite at the centre texel.
+MIN_LIGHT_MAP_R2 = 1e-300

@@ -15,26 +15,9 @@ from typing import Callable
 
 import numpy as np
 
+from ..kinds import PRIMITIVE_TYPES
+from ..params import Param
 from . import Mesh, _unitize
-
-
-@dataclass(frozen=True)
-class Param:
-    """One parameter of a built-in primitive.
-
-    Attributes
-    ----------
-    default : float, int or tuple of 3 floats
-    kind : str
-        ``"float"``, ``"int"`` or ``"vec3"``.
-    min, max : float or None
-        Inclusive bounds (for ``vec3``: of every component); None for no bound.
-    """
-
-    default: object
-    kind: str
-    min: float | None = None
-    max: float | None = None
 
 
 @dataclass(frozen=True)
@@ -496,6 +479,8 @@ PRIMITIVES = {
         "tube around a (p, q) torus knot, u along the knot, v around the tube",
     ),
 }
+# The registry of names is renderer.kinds.PRIMITIVE_TYPES: the same names, in order.
+assert tuple(PRIMITIVES) == PRIMITIVE_TYPES
 
 
 def build_primitive(kind, **params):
