@@ -58,10 +58,10 @@ def sphere_scene(overrides=()):
 
 @pytest.fixture(scope="module")
 def tiny_rows(tmp_path_factory):
-    import renderer.scene as scene_module
+    import renderer
     from pathlib import Path
 
-    base = Path(scene_module.__file__).resolve().parents[1] / "scenes"
+    base = Path(renderer.__file__).resolve().parents[1] / "scenes"
     return acc.measure("tiny", lambda o: scene_from_dict(TINY, base_dir=base, overrides=o),
                        frames=1, reference_samples=2)
 
@@ -110,8 +110,8 @@ def test_filter_override_reaches_every_textured_material():
 
 def _scenes():
     from pathlib import Path
-    import renderer.scene as scene_module
-    return Path(scene_module.__file__).resolve().parents[1] / "scenes"
+    import renderer
+    return Path(renderer.__file__).resolve().parents[1] / "scenes"
 
 
 def test_polygon_coverage_is_exact():

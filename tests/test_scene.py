@@ -75,7 +75,7 @@ def assert_vec(actual, *expected):
 @pytest.fixture
 def box(monkeypatch):
     """A test-only primitive in the real registry, with one parameter of each kind."""
-    Param = SimpleNamespace
+    from renderer.params import Param  # the one parameter class of primitives and patterns
     built = []
 
     def build(**params):

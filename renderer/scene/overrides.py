@@ -1,0 +1,112 @@
+"""``--set key.path=value``: command-line overrides applied to the raw scene data.
+
+A key path is names and ``[index]`` joined by dots (``objects[0].material.diffuse``);
+the value is YAML. The containers along the path are copied, so the caller's data is
+never modified; missing mappings are created.
+"""
+from __future__ import annotations
+
+import yaml
+
+from ..errors import SceneError
+from .checks import _item, _join, _label, _one_line, _show
+
+OVERRIDE_SOURCE = "--set"
+
+
+
+_MISSING = object()
+
+
+def _apply_overrides(data, overrides):
+    """Apply ``key.path=value`` strings in order; return new data, sharing unchanged parts."""
+    if isinstance(overrides, str):
+        overrides = (overrides,)
+    for text in overrides:
+        data = _apply_override(data, text)
+    return data
+
+
+def _apply_override(data, text):
+    if not isinstance(text, str):
+        raise SceneError(OVERRIDE_SOURCE, None, f"expected key.path=value, got {_show(text)}")
+    keypath, equals, raw = text.partition("=")
+    keypath = keypath.strip()
+    if not equals or not keypath:
+        raise SceneError(OVERRIDE_SOURCE, _label(text), "expected key.path=value, e.g. camera.fov=45")
+    tokens = _parse_keypath(keypath)
+    where = _label(keypath)
+    from .loading import _Loader  # here: loading imports this module
+
+    try:
+        value = yaml.load(raw, Loader=_Loader)
+    except yaml.YAMLError as err:
+        problem = getattr(err, "problem", None) or getattr(err, "reason", None) or str(err)
+        raise SceneError(OVERRIDE_SOURCE, where, f"cannot parse the value: {_one_line(problem)}") from None
+    return _set_path(data, tokens, value, where)
+
+
+def _parse_keypath(keypath):
+    """``objects[0].material.diffuse`` -> ['objects', 0, 'material', 'diffuse']."""
+    tokens = []
+    for part in keypath.split("."):
+        name, bracket, rest = part.partition("[")
+        name = name.strip()
+        if not name:
+            raise _bad_keypath(keypath)
+        tokens.append(name)
+        indices = bracket + rest
+        while indices:
+            close = indices.find("]")
+            digits = indices[1:close].strip()
+            if close < 0 or not (digits.isascii() and digits.isdigit()):
+                raise _bad_keypath(keypath)
+            tokens.append(int(digits))
+            indices = indices[close + 1:].strip()
+            if indices and not indices.startswith("["):
+                raise _bad_keypath(keypath)
+    return tokens
+
+
+def _bad_keypath(keypath):
+    return SceneError(
+        OVERRIDE_SOURCE, _label(keypath),
+        "not a key path; expected names and [index] joined by dots, e.g. objects[0].material.diffuse",
+    )
+
+
+def _set_path(root, tokens, value, keypath):
+    """Copy the containers along ``tokens``, creating missing mappings, and set the value;
+    ``keypath`` is the override's key path, for messages."""
+    root = dict(root)
+    node, here = root, ""
+    for i, token in enumerate(tokens):
+        last = i == len(tokens) - 1
+        if isinstance(token, int):
+            if not isinstance(node, list):
+                raise SceneError(OVERRIDE_SOURCE, keypath, f"{here} is {_show(node)}, not a list")
+            if token >= len(node):
+                entries = "1 entry" if len(node) == 1 else f"{len(node)} entries"
+                raise SceneError(
+                    OVERRIDE_SOURCE, keypath, f"index {token} out of range: {here} has {entries}"
+                )
+            child = node[token]
+        else:
+            if not isinstance(node, dict):
+                raise SceneError(
+                    OVERRIDE_SOURCE, keypath, f"{here} is {_show(node)}, not a mapping"
+                )
+            child = node.get(token, _MISSING)
+        if last:
+            node[token] = value
+            break
+        if child is _MISSING:
+            child = [] if isinstance(tokens[i + 1], int) else {}
+            node[token] = child
+        elif isinstance(child, (dict, list)):
+            child = type(child)(child)
+            node[token] = child
+        node = child
+        here = _item(here, token) if isinstance(token, int) else _join(here, token)
+    return root
+
