@@ -50,8 +50,10 @@ def _overrides(width, height, samples, sets):
 
 
 _set_option = click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
-                           help="Override a scene key, e.g. --set camera.fov=45 "
-                                "(the value is YAML). Repeatable.")
+                           help="Override a scene key, e.g. --set camera.fov=45 or "
+                                "objects[0].material.diffuse=[1,0,0] (the value is YAML); "
+                                "[+] appends to a list, e.g. --set 'lights[+]={type: point, "
+                                "position: [0, 3, 0]}'. Repeatable.")
 
 
 @main.command()

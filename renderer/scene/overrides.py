@@ -1,8 +1,10 @@
 """``--set key.path=value``: command-line overrides applied to the raw scene data.
 
 A key path is names and ``[index]`` joined by dots (``objects[0].material.diffuse``);
-the value is YAML. The containers along the path are copied, so the caller's data is
-never modified; missing mappings are created.
+the value is YAML. ``[+]`` in place of an index appends a new entry to a list
+(``lights[+]={type: point, position: [0, 3, 0]}``, or ``objects[+].primitive.type=cube``
+to build the entry key by key). The containers along the path are copied, so the
+caller's data is never modified; missing mappings (and lists before ``[+]``) are created.
 """
 from __future__ import annotations
 
@@ -16,6 +18,16 @@ OVERRIDE_SOURCE = "--set"
 
 
 _MISSING = object()
+
+
+class _Append:
+    """The token of ``[+]`` in a parsed key path: a new entry at the end of the list."""
+
+    def __repr__(self):
+        return "[+]"
+
+
+APPEND = _Append()
 
 
 def _apply_overrides(data, overrides):
@@ -47,7 +59,8 @@ def _apply_override(data, text):
 
 
 def _parse_keypath(keypath):
-    """``objects[0].material.diffuse`` -> ['objects', 0, 'material', 'diffuse']."""
+    """``objects[0].material.diffuse`` -> ['objects', 0, 'material', 'diffuse'];
+    ``lights[+]`` -> ['lights', APPEND]."""
     tokens = []
     for part in keypath.split("."):
         name, bracket, rest = part.partition("[")
@@ -59,9 +72,12 @@ def _parse_keypath(keypath):
         while indices:
             close = indices.find("]")
             digits = indices[1:close].strip()
-            if close < 0 or not (digits.isascii() and digits.isdigit()):
+            if close >= 0 and digits == "+":
+                tokens.append(APPEND)
+            elif close < 0 or not (digits.isascii() and digits.isdigit()):
                 raise _bad_keypath(keypath)
-            tokens.append(int(digits))
+            else:
+                tokens.append(int(digits))
             indices = indices[close + 1:].strip()
             if indices and not indices.startswith("["):
                 raise _bad_keypath(keypath)
@@ -82,7 +98,16 @@ def _set_path(root, tokens, value, keypath):
     node, here = root, ""
     for i, token in enumerate(tokens):
         last = i == len(tokens) - 1
-        if isinstance(token, int):
+        if token is APPEND:
+            if not isinstance(node, list):
+                raise SceneError(
+                    OVERRIDE_SOURCE, keypath,
+                    f"{here} is {_show(node)}, not a list; [+] appends to a list",
+                )
+            token = len(node)
+            node.append(_MISSING)
+            child = _MISSING
+        elif isinstance(token, int):
             if not isinstance(node, list):
                 raise SceneError(OVERRIDE_SOURCE, keypath, f"{here} is {_show(node)}, not a list")
             if token >= len(node):
@@ -101,7 +126,7 @@ def _set_path(root, tokens, value, keypath):
             node[token] = value
             break
         if child is _MISSING:
-            child = [] if isinstance(tokens[i + 1], int) else {}
+            child = [] if _is_index(tokens[i + 1]) else {}
             node[token] = child
         elif isinstance(child, (dict, list)):
             child = type(child)(child)
@@ -109,4 +134,9 @@ def _set_path(root, tokens, value, keypath):
         node = child
         here = _item(here, token) if isinstance(token, int) else _join(here, token)
     return root
+
+
+def _is_index(token):
+    """Whether a key-path token indexes a list (``[0]`` or ``[+]``)."""
+    return isinstance(token, int) or token is APPEND
 
