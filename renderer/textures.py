@@ -336,6 +336,13 @@ def _cached_levels(path, need_mips):
     return levels
 
 
+def preload(path):
+    """Decode the image at ``path`` into the cache (level 0), so that a render of it later
+    decodes nothing, and so that the scene loader finds an unreadable file while it can
+    still name the key; raises TextureError (see :func:`load_image`)."""
+    _cached_levels(path, False)
+
+
 def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1)):
     """Load an image file as a :class:`Texture`.
 

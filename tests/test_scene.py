@@ -135,7 +135,7 @@ def test_dataclass_defaults_match_the_contract():
 
 def test_every_key_given(tmp_path):
     write(tmp_path, "tri.obj", TEXTURED_OBJ)
-    write(tmp_path, "checker.png", "not read by the loader")
+    png(tmp_path, "checker.png")  # the loader decodes every image it names
     s = scene(tmp_path, """
 image: {width: 320, height: 200.0, background: [0.1, 0.2, 0.3]}
 camera:
@@ -184,7 +184,7 @@ objects:
 
 
 def test_texture_defaults_and_short_form(tmp_path):
-    write(tmp_path, "t.png", "x")
+    png(tmp_path, "t.png")
     s = scene(tmp_path, "objects:\n  - primitive: {type: sphere}\n    material: {texture: t.png}\n"
                         "  - primitive: {type: sphere}\n    material: {texture: {image: t.png}}\n")
     for obj in s.objects:
@@ -293,7 +293,7 @@ lights:
 def test_paths_are_relative_to_the_scene_file(tmp_path, monkeypatch):
     folder = tmp_path / "scenes"
     write(folder, "meshes/tri.obj", TEXTURED_OBJ)
-    write(folder, "textures/t.png", "x")
+    png(folder, "textures/t.png")
     write(folder, "scene.yaml",
           "objects: [{mesh: meshes/tri.obj, material: {texture: textures/t.png}}]")
     monkeypatch.chdir(tmp_path)
@@ -620,7 +620,7 @@ def test_large_values_stay_one_line(tmp_path):
 
 def test_describe(tmp_path):
     write(tmp_path, "meshes/tri.obj", TRIANGLE_OBJ)
-    write(tmp_path, "t.png", "x")
+    png(tmp_path, "t.png")
     s = scene(tmp_path, """
 lights: [{type: ambient}, {type: point, position: [0, 1, 0]}, {type: point, position: [1, 1, 0]}]
 materials: {shiny: {shading: gouraud}}

@@ -10,6 +10,8 @@ These names are private to ``renderer.scene``: its modules import them from here
 """
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import difflib
 import math
 import pathlib
@@ -24,6 +26,30 @@ class _Invalid(Exception):
         super().__init__(where, message)
         self.where = where
         self.message = message
+
+
+#: The warnings of the scene being validated: (where, message) pairs, a list per
+#: ``scene_from_dict`` call (a context variable, so threads validating scenes at once
+#: keep theirs apart).
+_WARNINGS = contextvars.ContextVar("scene_warnings", default=None)
+
+
+@contextlib.contextmanager
+def _collecting_warnings():
+    """Collect what ``_warn`` says while validating; yields the list of (where, message)."""
+    found = []
+    token = _WARNINGS.set(found)
+    try:
+        yield found
+    finally:
+        _WARNINGS.reset(token)
+
+
+def _warn(where, message):
+    """A setting that is valid but has no effect: reported, never an error."""
+    found = _WARNINGS.get()
+    if found is not None:
+        found.append((where, message))
 
 
 # --- values ---------------------------------------------------------------------

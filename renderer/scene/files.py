@@ -1,10 +1,11 @@
-"""The files a scene names, read while it loads: meshes (and primitives built), so that
-a file that cannot be used is an error naming its key like any other.
+"""The files a scene names, read while it loads: texture images (decoded into
+``renderer.textures``' cache) and meshes (and primitives built), so that a file that
+cannot be used is an error naming its key like any other.
 """
 from __future__ import annotations
 
 from ..errors import MeshError
-from .checks import _Invalid, _one_line
+from .checks import _existing_file, _Invalid, _one_line
 
 
 def _procedural_module():
@@ -12,6 +13,32 @@ def _procedural_module():
     from .. import procedural
 
     return procedural
+
+
+def _textures_module():
+    """``renderer.textures``, imported on first use (it imports Numba and Pillow)."""
+    from .. import textures
+
+    return textures
+
+
+#: The prefix of ``TextureError`` messages that the loader's own wording replaces.
+_CANNOT_READ = "cannot read image: "
+
+
+def _image_file(value, where, base_dir):
+    """An existing image file (see ``_existing_file``) that decodes: ``cannot read
+    'x.png': <reason>`` otherwise, for a file that is not an image or is truncated."""
+    path = _existing_file(value, where, base_dir)
+    textures = _textures_module()
+    try:
+        textures.preload(path)
+    except textures.TextureError as err:
+        reason = err.message
+        if reason.startswith(_CANNOT_READ):
+            reason = reason[len(_CANNOT_READ):]
+        raise _Invalid(where, f"cannot read {str(value)!r}: {_one_line(reason)}") from None
+    return path
 
 
 def _meshes_module():

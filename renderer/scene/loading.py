@@ -3,22 +3,24 @@ from __future__ import annotations
 
 import pathlib
 import re
+import sys
 
 import yaml
 
 from ..errors import SceneError
-from .checks import _Invalid, _one_line, _show
+from .checks import _collecting_warnings, _Invalid, _one_line, _show
 from .model import Scene
 from .nodes import _scene
 from .overrides import _apply_overrides
 
 
-
-def load_scene(path, overrides=()) -> Scene:
+def load_scene(path, overrides=(), warn=True) -> Scene:
     """Read, override, validate and load the scene file at ``path``.
 
     ``overrides`` are ``"key.path=value"`` strings (values are YAML) applied to the raw data
-    before validation. Raises SceneError, whose source is ``str(path)``.
+    before validation. Raises SceneError, whose source is ``str(path)``. With ``warn``,
+    each of the scene's ``warnings`` (settings without effect) is printed on standard
+    error as ``warning: <message>``, so ``scanline render`` and ``validate`` both say it.
     """
     source = str(path)
     path = pathlib.Path(path)
@@ -31,13 +33,18 @@ def load_scene(path, overrides=()) -> Scene:
     except OSError as err:
         raise SceneError(source, None, f"cannot read: {err.strerror or err}") from None
     data = _parse_yaml(text, source)
-    return scene_from_dict(data, source, path.parent, overrides)
+    scene = scene_from_dict(data, source, path.parent, overrides)
+    if warn:
+        for message in scene.warnings:
+            print(f"warning: {message}", file=sys.stderr)
+    return scene
 
 
 def scene_from_dict(data, source="<scene>", base_dir=".", overrides=()) -> Scene:
     """Validate already-parsed scene data; relative paths start at ``base_dir``.
 
-    ``data`` is not modified (overrides copy what they change).
+    ``data`` is not modified (overrides copy what they change). Settings that have no
+    effect are listed in the scene's ``warnings``, not printed.
     """
     source = str(source)
     if data is None:
@@ -46,9 +53,12 @@ def scene_from_dict(data, source="<scene>", base_dir=".", overrides=()) -> Scene
         raise SceneError(source, None, f"expected a mapping of scene keys, got {_show(data)}")
     data = _apply_overrides(data, overrides)
     try:
-        return _scene(data, source, pathlib.Path(base_dir))
+        with _collecting_warnings() as found:
+            scene = _scene(data, source, pathlib.Path(base_dir))
     except _Invalid as err:
         raise SceneError(source, err.where, err.message) from None
+    scene.warnings.extend(str(SceneError(source, where, message)) for where, message in found)
+    return scene
 
 # --- YAML ---------------------------------------------------------------------------
 

@@ -187,7 +187,9 @@ class RenderSettings:
 @dataclass
 class Scene:
     """A validated scene. ``lights_given`` is False when the file has no ``lights`` key
-    and ``lights`` is the headlight."""
+    and ``lights`` is the headlight. ``warnings`` are one-line messages (``scene.yaml:
+    objects[0].material.specular: ignored: ...``) about settings that have no effect;
+    ``load_scene`` prints them on standard error."""
 
     source: str
     base_dir: pathlib.Path
@@ -198,3 +200,4 @@ class Scene:
     materials: dict[str, Material]
     objects: list[SceneObject]
     render: RenderSettings
+    warnings: list[str] = field(default_factory=list)

@@ -17,16 +17,16 @@ import types
 import numpy as np
 
 from ..kinds import (
-    CULL_MODES, LIGHT_TYPES, NORMAL_MAP_SPACES, PARAM_KINDS, PROJECTIONS, SHADING_MODES,
-    TEXTURE_FILTERS, TEXTURE_WRAPS, VISIBILITY_MODES,
+    CULL_MODES, LIGHT_TYPES, NORMAL_MAP_SPACES, PARAM_KINDS, PER_PIXEL_SHADING, PROJECTIONS,
+    SHADING_MODES, TEXTURE_FILTERS, TEXTURE_WRAPS, VISIBILITY_MODES,
 )
 from ..tolerances import MIN_UP_SINE
 from .checks import (
     _article, _as_is, _attenuation, _boolean, _broadcast, _choice, _color, _compact,
     _direction, _existing_file, _fields, _integer, _Invalid, _item, _join, _known_keys,
-    _label, _number, _range_text, _scale, _show, _specular, _vector,
+    _label, _number, _range_text, _scale, _show, _specular, _vector, _warn,
 )
-from .files import _load_meshes, _meshes_module, _procedural_module
+from .files import _image_file, _load_meshes, _meshes_module, _procedural_module
 from .model import (
     BumpMapSpec, Camera, DEFAULT_DETAIL_FILTER, DEFAULT_FILTER, ImageSpec, Light,
     Material, MAX_IMAGE_SIZE, MAX_SAMPLES, NormalMapSpec, PHONG_MAP_SIZES,
@@ -182,10 +182,47 @@ def _material(node, path, base_dir, name=None):
         raise _Invalid(
             _join(path, "matcap"), f"only used when shading is matcap, got shading {shading}"
         )
+    _check_used(node, path, shading)
     material = Material(name=name, **fields)
     if given_as:
         material._given_as = types.MappingProxyType(given_as)
     return material
+
+
+_PER_PIXEL_ONLY = ("{key}s act on per-pixel normals only (shading "
+                   + ", ".join(PER_PIXEL_SHADING[:-1]) + f" or {PER_PIXEL_SHADING[-1]})")
+_UNLIT_COLOUR = "it draws the diffuse colour (times the texture) unlit"
+_MATCAP_COLOUR = "its colour is the matcap image's (times the texture)"
+#: The material keys a shading mode makes no use of: key -> {mode: why}. Where
+#: ``_ERROR_UNUSED`` lists the key, giving it is an error (the scene surely means an
+#: effect it would not get: a normal map on a gouraud material renders smooth);
+#: otherwise a warning (harmless: a specular colour left on a material switched to
+#: unlit, as ``--set objects[0].material.shading=unlit`` does).
+_UNUSED_BY_SHADING = {
+    "normal_map": dict.fromkeys(("unlit", "flat", "gouraud"), _PER_PIXEL_ONLY),
+    "bump_map": dict.fromkeys(("unlit", "flat", "gouraud"), _PER_PIXEL_ONLY),
+    "specular": {"unlit": _UNLIT_COLOUR, "matcap": _MATCAP_COLOUR},
+    "specular_map": {"unlit": _UNLIT_COLOUR, "matcap": _MATCAP_COLOUR},
+    "shininess": {"unlit": _UNLIT_COLOUR, "matcap": _MATCAP_COLOUR},
+    "ambient": {"unlit": _UNLIT_COLOUR, "matcap": _MATCAP_COLOUR},
+    "diffuse": {"matcap": _MATCAP_COLOUR},  # a texture given as diffuse is used
+    "phong_map_size": {mode: "only shading phong_map makes a phong map"
+                       for mode in SHADING_MODES if mode != "phong_map"},
+}
+_ERROR_UNUSED = ("normal_map", "bump_map")
+
+
+def _check_used(node, path, shading):
+    """Every key given (not null) in a material mapping is used by its ``shading``: an
+    error or a warning (``_UNUSED_BY_SHADING``) otherwise, naming the key."""
+    for key, value in node.items():
+        why = _UNUSED_BY_SHADING.get(key, {}).get(shading)
+        if why is None or value is None or (key == "diffuse" and _is_texture(value)):
+            continue
+        message = f"has no effect with shading {shading}: {why.format(key=key.replace('_', ' '))}"
+        if key in _ERROR_UNUSED:
+            raise _Invalid(_join(path, key), message)
+        _warn(_join(path, key), message)
 
 
 def _is_texture(value):
@@ -268,11 +305,11 @@ def _texture_fields(node, path, base_dir, noun, extra, default_filter):
             "texture, specular_map, bump_map, diffuse and specular",
         )
     if isinstance(node, (str, pathlib.PurePath)):
-        return {"image": _existing_file(node, path, base_dir), "filter": default_filter}
+        return {"image": _image_file(node, path, base_dir), "filter": default_filter}
     if not isinstance(node, dict):
         raise _Invalid(path, f"expected an image path or {noun} mapping, got {_show(node)}")
     fields = _fields(node, path, {
-        "image": lambda v, w: _existing_file(v, w, base_dir),
+        "image": lambda v, w: _image_file(v, w, base_dir),
         **extra,
         "filter": lambda v, w: _choice(v, w, TEXTURE_FILTERS),
         "wrap": lambda v, w: _choice(v, w, TEXTURE_WRAPS),
