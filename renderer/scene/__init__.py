@@ -23,7 +23,9 @@ The package, one concern a module:
 - ``checks``: the value checkers those factories are tables of, and the spelling of
   every message;
 - ``files``: the meshes and images a scene names, read while it loads;
-- ``describe``: the summary of ``scanline validate``.
+- ``describe``: the summary of ``scanline validate``;
+- ``keys``: the keys the loader accepts per node kind (``accepted_keys``), from the
+  same tables ``nodes`` validates with, for the format's documentation test.
 
 The names of every kind (shading modes, filters, light types, ...) are
 ``renderer.kinds``'; the names starting with ``_`` are private to this package.
@@ -44,6 +46,7 @@ from ..kinds import (  # noqa: F401 (the registries, as renderer.scene offered t
 )
 from ..tolerances import MIN_UP_SINE  # noqa: F401
 from .describe import describe
+from .keys import NODE_KINDS, accepted_keys, primitive_types, procedural_names
 from .loading import load_scene, scene_from_dict
 from .model import (
     DEFAULT_DETAIL_FILTER,
@@ -70,5 +73,6 @@ __all__ = [
     "BumpMapSpec", "Camera", "ImageSpec", "Light", "Material", "NormalMapSpec",
     "ProceduralSpec", "RenderSettings", "Scene", "SceneObject", "TextureSpec", "Transform",
     "DEFAULT_DETAIL_FILTER", "DEFAULT_FILTER", "MAX_IMAGE_SIZE", "MAX_SAMPLES",
-    "OVERRIDE_SOURCE", "PHONG_MAP_SIZES", "describe", "load_scene", "scene_from_dict",
+    "NODE_KINDS", "OVERRIDE_SOURCE", "PHONG_MAP_SIZES", "accepted_keys", "describe",
+    "load_scene", "primitive_types", "procedural_names", "scene_from_dict",
 ]

@@ -53,25 +53,36 @@ def _scene(data, source, base_dir):
     )
 
 
+# Each node's table {key: checker(value, where)}: what ``_fields`` reads, and what
+# ``renderer.scene.keys.accepted_keys`` lists (so the documentation test sees the keys
+# the loader accepts, from the same tables). Tables that need the scene's folder (or
+# its materials) are functions of them.
+
+_IMAGE_KEYS = {
+    "width": lambda v, w: _integer(v, w, 1, MAX_IMAGE_SIZE),
+    "height": lambda v, w: _integer(v, w, 1, MAX_IMAGE_SIZE),
+    "background": _color,
+}
+
+
 def _image(node, path):
-    return ImageSpec(**_fields(node, path, {
-        "width": lambda v, w: _integer(v, w, 1, MAX_IMAGE_SIZE),
-        "height": lambda v, w: _integer(v, w, 1, MAX_IMAGE_SIZE),
-        "background": _color,
-    }))
+    return ImageSpec(**_fields(node, path, _IMAGE_KEYS))
+
+
+_CAMERA_KEYS = {
+    "projection": lambda v, w: _choice(v, w, PROJECTIONS),
+    "eye": _vector,
+    "target": _vector,
+    "up": _vector,
+    "fov": lambda v, w: _number(v, w, 0, 180, exclusive=True),
+    "height": lambda v, w: _number(v, w, low=0, exclusive=True),
+    "near": lambda v, w: _number(v, w, low=0, exclusive=True),
+    "far": _number,
+}
 
 
 def _camera(node, path):
-    camera = Camera(**_fields(node, path, {
-        "projection": lambda v, w: _choice(v, w, PROJECTIONS),
-        "eye": _vector,
-        "target": _vector,
-        "up": _vector,
-        "fov": lambda v, w: _number(v, w, 0, 180, exclusive=True),
-        "height": lambda v, w: _number(v, w, low=0, exclusive=True),
-        "near": lambda v, w: _number(v, w, low=0, exclusive=True),
-        "far": _number,
-    }))
+    camera = Camera(**_fields(node, path, _CAMERA_KEYS))
     if camera.far <= camera.near:
         near, far = node.get("near", camera.near), node.get("far", camera.far)
         raise _Invalid(_join(path, "far"), f"must be greater than near ({_show(near)}), got {_show(far)}")
@@ -104,6 +115,20 @@ def _lights(node, path):
     return [_light(item, _item(path, i)) for i, item in enumerate(node)]
 
 
+#: The key each light type requires.
+_LIGHT_REQUIRED = {"directional": "direction", "point": "position"}
+
+
+def _light_keys(kind):
+    """The keys of a light of type ``kind``: each type takes only its own."""
+    checkers = {"type": _as_is, "color": _color}
+    if kind == "directional":
+        checkers["direction"] = _direction
+    elif kind == "point":
+        checkers.update(position=_vector, attenuation=_attenuation)
+    return checkers
+
+
 def _light(node, path):
     """``{type: ambient|directional|point, ...}``; each type takes only its own keys."""
     if not isinstance(node, dict):
@@ -111,16 +136,9 @@ def _light(node, path):
     if "type" not in node:
         raise _Invalid(_join(path, "type"), "required key is missing; one of " + ", ".join(LIGHT_TYPES))
     kind = _choice(node["type"], _join(path, "type"), LIGHT_TYPES)
-    checkers = {"type": _as_is, "color": _color}
-    required = None
-    if kind == "directional":
-        checkers["direction"] = _direction
-        required = "direction"
-    elif kind == "point":
-        checkers.update(position=_vector, attenuation=_attenuation)
-        required = "position"
+    required = _LIGHT_REQUIRED.get(kind)
     light = f"{_article(kind)} {kind} light"
-    fields = _fields(node, path, checkers, takes=light)
+    fields = _fields(node, path, _light_keys(kind), takes=light)
     if required is not None and required not in fields:
         raise _Invalid(_join(path, required), f"required key is missing; {light} needs a {required}")
     return Light(**fields)
@@ -143,10 +161,8 @@ _TEXTURE_COLORS = {"diffuse": "texture", "specular": "specular_map"}
 _UV_MAPS = ("texture", "specular_map", "normal_map", "bump_map")
 
 
-def _material(node, path, base_dir, name=None):
-    if not isinstance(node, dict):
-        raise _Invalid(path, f"expected a material mapping, got {_show(node)}")
-    fields = _fields(node, path, {
+def _material_keys(base_dir):
+    return {
         "shading": lambda v, w: _choice(v, w, SHADING_MODES),
         "diffuse": lambda v, w: _texture(v, w, base_dir) if _is_texture(v) else _color(v, w),
         "ambient": _ambient,
@@ -158,7 +174,13 @@ def _material(node, path, base_dir, name=None):
         "bump_map": lambda v, w: _bump_map(v, w, base_dir),
         "phong_map_size": lambda v, w: _integer(v, w, *PHONG_MAP_SIZES),
         "matcap": lambda v, w: _matcap(v, w, base_dir),
-    })
+    }
+
+
+def _material(node, path, base_dir, name=None):
+    if not isinstance(node, dict):
+        raise _Invalid(path, f"expected a material mapping, got {_show(node)}")
+    fields = _fields(node, path, _material_keys(base_dir))
     given_as = {}
     for key, target in _TEXTURE_COLORS.items():
         if isinstance(fields.get(key), (TextureSpec, ProceduralSpec)):
@@ -251,14 +273,18 @@ def _texture(node, path, base_dir, procedural=True):
     return TextureSpec(**_texture_fields(node, path, base_dir, "a texture", {}, DEFAULT_FILTER))
 
 
+#: The keys a normal map takes besides those of every image map.
+_NORMAL_MAP_KEYS = {"space": lambda v, w: _choice(v, w, NORMAL_MAP_SPACES)}
+#: The keys a bump map (an image or procedural) takes besides those of its texture.
+_BUMP_MAP_KEYS = {"strength": lambda v, w: _number(v, w, low=0)}
+
+
 def _normal_map(node, path, base_dir):
     """``normal_map: file.png`` or ``{image, space, filter, wrap, scale}``; null: none."""
     if node is None:
         return None
-    fields = _texture_fields(
-        node, path, base_dir, "a normal map",
-        {"space": lambda v, w: _choice(v, w, NORMAL_MAP_SPACES)}, DEFAULT_DETAIL_FILTER,
-    )
+    fields = _texture_fields(node, path, base_dir, "a normal map", _NORMAL_MAP_KEYS,
+                             DEFAULT_DETAIL_FILTER)
     space = fields.pop("space", "tangent")
     return NormalMapSpec(texture=TextureSpec(**fields), space=space)
 
@@ -282,16 +308,28 @@ def _bump_map(node, path, base_dir):
     null: none."""
     if node is None:
         return None
-    strength = {"strength": lambda v, w: _number(v, w, low=0)}
     if _is_procedural(node):
-        spec, fields = _procedural(node, path, strength, "bump map")
+        spec, fields = _procedural(node, path, _BUMP_MAP_KEYS, "bump map")
         return BumpMapSpec(texture=spec, strength=fields.get("strength", 1.0))
-    fields = _texture_fields(node, path, base_dir, "a bump map", strength, DEFAULT_DETAIL_FILTER)
+    fields = _texture_fields(node, path, base_dir, "a bump map", _BUMP_MAP_KEYS,
+                             DEFAULT_DETAIL_FILTER)
     if fields["filter"] != "bilinear":
         raise _Invalid(_join(path, "filter"), "a bump map is sampled bilinear (its gradient "
                        f"needs continuous heights), got {_show(fields['filter'])}")
     strength = fields.pop("strength", 1.0)
     return BumpMapSpec(texture=TextureSpec(**fields), strength=strength)
+
+
+def _texture_keys(base_dir, extra):
+    """The keys of an image map's mapping: ``image``, ``extra`` (the map's own), ``filter``,
+    ``wrap`` and ``scale``."""
+    return {
+        "image": lambda v, w: _image_file(v, w, base_dir),
+        **extra,
+        "filter": lambda v, w: _choice(v, w, TEXTURE_FILTERS),
+        "wrap": lambda v, w: _choice(v, w, TEXTURE_WRAPS),
+        "scale": lambda v, w: _broadcast(v, w, 2),
+    }
 
 
 def _texture_fields(node, path, base_dir, noun, extra, default_filter):
@@ -308,13 +346,7 @@ def _texture_fields(node, path, base_dir, noun, extra, default_filter):
         return {"image": _image_file(node, path, base_dir), "filter": default_filter}
     if not isinstance(node, dict):
         raise _Invalid(path, f"expected an image path or {noun} mapping, got {_show(node)}")
-    fields = _fields(node, path, {
-        "image": lambda v, w: _image_file(v, w, base_dir),
-        **extra,
-        "filter": lambda v, w: _choice(v, w, TEXTURE_FILTERS),
-        "wrap": lambda v, w: _choice(v, w, TEXTURE_WRAPS),
-        "scale": lambda v, w: _broadcast(v, w, 2),
-    })
+    fields = _fields(node, path, _texture_keys(base_dir, extra))
     if "image" not in fields:
         raise _Invalid(_join(path, "image"), "required key is missing")
     fields.setdefault("filter", default_filter)
@@ -324,6 +356,15 @@ def _texture_fields(node, path, base_dir, noun, extra, default_filter):
 def _is_procedural(node):
     """Whether a map's value is the procedural form ``{procedural: NAME, ...}``."""
     return isinstance(node, dict) and "procedural" in node
+
+
+def _procedural_keys(spec, extra):
+    """The keys of a procedural map of pattern ``spec``: ``procedural``, ``extra`` (the
+    map's own, a bump map's strength), then the pattern's parameters."""
+    checkers = {"procedural": _as_is, **extra}
+    for key, param in spec.params.items():
+        checkers[key] = lambda v, w, param=param: _parameter(v, w, param)
+    return checkers
 
 
 def _procedural(node, path, extra, noun):
@@ -343,9 +384,7 @@ def _procedural(node, path, extra, noun):
             f"unknown procedural texture {_show(name)}; {hint}known patterns: {known}",
         )
     spec = registry[name]
-    checkers = {"procedural": _as_is, **extra}
-    for key, param in spec.params.items():
-        checkers[key] = lambda v, w, param=param: _parameter(v, w, param)
+    checkers = _procedural_keys(spec, extra)
     fields = _fields(node, path, checkers, takes=f"{_article(name)} {name} {noun}")
     params = {key: _default(param) for key, param in spec.params.items()}
     params.update((key, value) for key, value in fields.items() if key in spec.params)
@@ -445,17 +484,21 @@ def _check_uvs(obj):
     raise _Invalid(f"{obj.key}.material.{key}", problem)
 
 
-def _object(node, key, base_dir, materials):
-    """One object, validated; its ``mesh`` is left None for ``_load_meshes``."""
-    if not isinstance(node, dict):
-        raise _Invalid(key, f"expected an object mapping, got {_show(node)}")
-    checkers = {
+def _object_keys(base_dir, materials):
+    return {
         "mesh": lambda v, w: _existing_file(v, w, base_dir),
         "primitive": _primitive,
         "material": lambda v, w: _object_material(v, w, base_dir, materials),
         "transform": _transform,
         "inside_out": _boolean,
     }
+
+
+def _object(node, key, base_dir, materials):
+    """One object, validated; its ``mesh`` is left None for ``_load_meshes``."""
+    if not isinstance(node, dict):
+        raise _Invalid(key, f"expected an object mapping, got {_show(node)}")
+    checkers = _object_keys(base_dir, materials)
     _known_keys(node, key, checkers)
     if ("mesh" in node) == ("primitive" in node):
         which = "both" if "mesh" in node else "neither"
@@ -488,6 +531,14 @@ def _object_material(node, path, base_dir, materials):
     return _material(node, path, base_dir)
 
 
+def _primitive_keys(spec):
+    """The keys of a primitive of ``spec``: ``type``, then its parameters."""
+    checkers = {"type": _as_is}
+    for name, param in spec.params.items():
+        checkers[name] = lambda v, w, param=param: _parameter(v, w, param)
+    return checkers
+
+
 def _primitive(node, path):
     """``{type: name, param: value...}`` checked against ``renderer.meshes.PRIMITIVES``;
     returns (type, parameters with the defaults filled in)."""
@@ -503,28 +554,32 @@ def _primitive(node, path):
         hint = f"did you mean {close[0]!r}? " if close else ""
         raise _Invalid(_join(path, "type"), f"unknown primitive {_show(kind)}; {hint}known types: {known}")
     spec = registry[kind]
-    checkers = {"type": _as_is}
-    for name, param in spec.params.items():
-        checkers[name] = lambda v, w, param=param: _parameter(v, w, param)
     params = {name: _default(param) for name, param in spec.params.items()}
-    params.update(_fields(node, path, checkers, takes=f"{_article(kind)} {kind} primitive"))
+    params.update(_fields(node, path, _primitive_keys(spec),
+                          takes=f"{_article(kind)} {kind} primitive"))
     del params["type"]
     return kind, params
 
 
+_TRANSFORM_KEYS = {
+    "translate": _vector,
+    "rotate": _vector,
+    "scale": _scale,
+}
+
+
 def _transform(node, path):
-    return Transform(**_fields(node, path, {
-        "translate": _vector,
-        "rotate": _vector,
-        "scale": _scale,
-    }))
+    return Transform(**_fields(node, path, _TRANSFORM_KEYS))
+
+
+_RENDER_KEYS = {
+    "visibility": lambda v, w: _choice(v, w, VISIBILITY_MODES),
+    "cull": lambda v, w: _choice(v, w, CULL_MODES),
+    "perspective_correct": _boolean,
+    "samples": lambda v, w: _integer(v, w, 1, MAX_SAMPLES),
+}
 
 
 def _render(node, path):
-    return RenderSettings(**_fields(node, path, {
-        "visibility": lambda v, w: _choice(v, w, VISIBILITY_MODES),
-        "cull": lambda v, w: _choice(v, w, CULL_MODES),
-        "perspective_correct": _boolean,
-        "samples": lambda v, w: _integer(v, w, 1, MAX_SAMPLES),
-    }))
+    return RenderSettings(**_fields(node, path, _RENDER_KEYS))
 
