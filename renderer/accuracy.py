@@ -42,6 +42,7 @@ import numpy as np
 from . import images, textures, transforms, variants
 from .kinds import TEXTURE_FILTERS
 from .pipeline import render
+from .tolerances import EXACT_GEOMETRY_RTOL
 
 SAMPLES = (1, 2, 3, 4, 8)
 FILTERS = tuple(TEXTURE_FILTERS)
@@ -608,7 +609,7 @@ def _textured_plane(scene):
     uvs = np.asarray(obj.mesh.uvs, dtype=np.float64)
     uv1 = np.c_[uvs, np.ones(len(uvs))]
     F, _, rank, _ = np.linalg.lstsq(uv1, world, rcond=None)
-    if rank < 3 or np.max(np.abs(uv1 @ F - world)) > 1e-9 * (1.0 + np.max(np.abs(world))):
+    if rank < 3 or np.max(np.abs(uv1 @ F - world)) > EXACT_GEOMETRY_RTOL * (1.0 + np.max(np.abs(world))):
         return None
     # The region of UV space the mesh covers must be its convex hull, traced one way.
     faces = np.asarray(obj.mesh.faces)
@@ -616,7 +617,7 @@ def _textured_plane(scene):
     signed = 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
     hull = convex_hull(uvs)
     if not (np.all(signed > 0) or np.all(signed < 0)) \
-            or abs(np.abs(signed).sum() - polygon_area(hull)) > 1e-9 * polygon_area(hull):
+            or abs(np.abs(signed).sum() - polygon_area(hull)) > EXACT_GEOMETRY_RTOL * polygon_area(hull):
         return None
     texels = textures.load_image(tex.image).astype(np.float64)   # rows bottom to top
     th, tw = texels.shape[:2]

@@ -21,6 +21,10 @@ MIN_NORMAL_LENGTH = 1e-20
 #: in turn; a band is the unit of parallel work, and fixed so images do not depend on the
 #: thread count.
 BAND_ROWS = 16
+#: The relative tolerance within which the accuracy command takes two computed values of
+#: exact geometry as equal: a plane's affine UV fit against its positions, the area its
+#: faces cover in UV space against their hull's.
+EXACT_GEOMETRY_RTOL = 1e-9
 #: ``camera.up`` is rejected when the sine of its angle to the view direction is below
 #: this: gluLookAt's basis (a normalised cross product) is meaningless there.
 MIN_UP_SINE = 1e-9
