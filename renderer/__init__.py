@@ -7,7 +7,9 @@
 The package reads like the pipeline: ``scene`` (the YAML contract) -> ``geometry``
 (transform, cull, clip) -> ``raster`` (scanline kernels, bands) -> ``shading`` ->
 ``images`` (writing and comparing). ``variants`` is the one place where a scene's
-choices become the compile-time flags of the kernels it gets.
+choices become the compile-time flags of the kernels it gets. ``kinds`` holds each kind
+of name a scene may use (one registry each, with the kernels' integers), ``params`` the
+one ``Param`` of primitives and procedural textures, ``tolerances`` every epsilon.
 """
 __version__ = "0.1.0"
 

@@ -1,14 +1,18 @@
 """Scene files: the YAML of SCENE_FORMAT.md, validated into plain dataclasses.
 
 ``load_scene(path, overrides)`` reads a scene file, applies command-line overrides
-(``--set camera.fov=45``, ``--set objects[0].material.diffuse=[1,0,0]``) to the raw data,
-validates every node, and loads or builds the meshes; ``scene_from_dict`` does the same
-for data already in memory; ``describe`` summarises a scene for ``scanline validate``.
+(``--set camera.fov=45``, ``--set objects[0].material.diffuse=[1,0,0]``, ``--set
+'lights[+]={type: ambient}'``) to the raw data, validates every node, decodes the images
+and loads or builds the meshes; ``scene_from_dict`` does the same for data already in
+memory; ``describe`` summarises a scene for ``scanline validate``.
 
 Every problem is a ``SceneError`` whose message is one line naming the file and the key
-path (``teapot.yaml: camera.fov: must be between 0 and 180, got 270``). Keys the format
-does not define are errors with a suggestion, never silently ignored; so is a key given
-twice in one mapping.
+path (``teapot.yaml: camera.fov: must be between 0 and 180, got 270``), an image or mesh
+that cannot be read included. Keys the format does not define are errors with a
+suggestion, never silently ignored; so is a key given twice in one mapping. A setting
+the material's shading makes no use of is an error where the scene surely means its
+effect (a normal map on a gouraud material) and otherwise a warning in
+``Scene.warnings``, which ``load_scene`` prints on standard error.
 
 The package, one concern a module:
 
@@ -30,9 +34,10 @@ The package, one concern a module:
 The names of every kind (shading modes, filters, light types, ...) are
 ``renderer.kinds``'; the names starting with ``_`` are private to this package.
 
-This module runs on every ``scanline render``, so it imports only light modules;
+This package runs on every ``scanline render``, so it imports only light modules;
 ``renderer.meshes`` is imported when the first mesh is needed (trimesh only when a mesh
-file other than OBJ is read).
+file other than OBJ is read), ``renderer.textures`` (Numba, Pillow) when the first image
+is, ``renderer.procedural`` when the first procedural texture is.
 """
 from ..kinds import (  # noqa: F401 (the registries, as renderer.scene offered them)
     CULL_MODES,
