@@ -99,9 +99,8 @@ def plan(loaded, template, frames):
         if ext == ".mp4" or (ext in VIDEO_EXTENSIONS and len(numbers) > 1):
             path = output_for(template, name, 0, 1)
             _check_video_path(path, size)
-            anim = getattr(scene, "animation", None)
-            fps = anim.fps if anim is not None else 24
-            own = [Job(name, f, scene) for f in numbers]
+            fps = scene.animation.fps if scene.animation is not None else 24
+            own = [Job(name, f, animation.scene_at(scene, f)) for f in numbers]
             videos.append((path, fps, own))
             outputs = [(path, own[0])]
             jobs.extend(own)
@@ -110,7 +109,7 @@ def plan(loaded, template, frames):
             for f in numbers:
                 path = output_for(template, name, f, len(numbers))
                 images.check_output_path(path, size)
-                job = Job(name, f, scene, path)
+                job = Job(name, f, animation.scene_at(scene, f), path)
                 jobs.append(job)
                 outputs.append((path, job))
         for path, job in outputs:
@@ -150,11 +149,10 @@ def _readable_image(path):
 
 
 def write_video(path, fps, frames):
-    """Write ``frames`` (H, W, 3) uint8 arrays as a video, atomically (imageio; ffmpeg for
-    .mp4 through imageio-ffmpeg, Pillow for .gif)."""
+    """Write ``frames`` (H, W, 3) uint8 arrays as a video, atomically: .mp4 through
+    imageio's ffmpeg (H.264, yuv420p), .gif with Pillow (each frame's own palette, an
+    octree quantisation: a tenth of the time of the median cut imageio uses)."""
     import tempfile
-
-    import imageio.v3 as iio
 
     folder = os.path.dirname(path) or "."
     ext = os.path.splitext(path)[1].lower()
@@ -162,11 +160,17 @@ def write_video(path, fps, frames):
     os.close(fd)
     try:
         if ext == ".gif":
-            iio.imwrite(tmp, frames, extension=".gif", duration=1000.0 / fps, loop=0)
+            from PIL import Image
+
+            pictures = [Image.fromarray(f).quantize(method=Image.Quantize.FASTOCTREE)
+                        for f in frames]
+            pictures[0].save(tmp, format="GIF", save_all=True, append_images=pictures[1:],
+                             duration=round(1000.0 / fps), loop=0)
         else:
+            import imageio.v3 as iio
+
             iio.imwrite(tmp, frames, extension=ext, plugin="FFMPEG", fps=fps,
-                        codec="libx264", macro_block_size=1,
-                        output_params=["-pix_fmt", "yuv420p"] if _even(frames[0]) else [])
+                        codec="libx264", macro_block_size=1, ffmpeg_log_level="error")
         os.replace(tmp, path)
     except BaseException as exc:
         try:
@@ -176,10 +180,6 @@ def write_video(path, fps, frames):
         if isinstance(exc, Exception):
             raise OutputError(f"{path}: cannot write video: {str(exc).splitlines()[0]}") from exc
         raise
-
-
-def _even(frame):
-    return frame.shape[0] % 2 == 0 and frame.shape[1] % 2 == 0
 
 
 def _on_signal(signum, _frame):

@@ -51,7 +51,7 @@ def check(loaded, golden, tolerance, max_fraction, frames=None, workers=None, sc
     for name, scene in loaded:
         numbers = animation.frame_numbers(scene, frames)
         for f in numbers:
-            job = batch.Job(name, f, scene)
+            job = batch.Job(name, f, animation.scene_at(scene, f))
             jobs.append(job)
             paths[(name, f)] = golden_path(golden, name, f, len(numbers))
     outcomes = {}

@@ -104,7 +104,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     overrides = _overrides(width, height, samples, sets)
     loaded = [(Path(path).stem, scene_mod.load_scene(path, overrides)) for path in scenes]
     many = (len(loaded) > 1 or workers or scheduler or frames is not None or resume
-            or any(getattr(s, "animation", None) is not None for _, s in loaded)
+            or any(s.animation is not None for _, s in loaded)
             or os.path.splitext(output)[1].lower() == ".mp4")
     if many:
         if stats:

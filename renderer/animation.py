@@ -21,8 +21,6 @@ once for all the frames that do not change them.
 from __future__ import annotations
 
 import bisect
-import dataclasses
-import json
 import math
 
 import numpy as np
@@ -30,8 +28,7 @@ import numpy as np
 
 def frame_numbers(scene, frames=None):
     """The frame numbers to render: ``frames`` (a range) within the scene's, or all."""
-    anim = getattr(scene, "animation", None)
-    total = anim.frames if anim is not None else 1
+    total = scene.animation.frames if scene.animation is not None else 1
     if frames is None:
         return range(total)
     return range(frames.start, min(frames.stop, total), frames.step)
@@ -72,25 +69,25 @@ def orbit_eye(eye, target, up, degrees):
     return target + turned
 
 
-def scene_at(scene, f, mesh_cache=None):
-    """Frame ``f`` of a loaded scene, as a Scene of its own (the scene itself when it
-    has no animation)."""
-    anim = getattr(scene, "animation", None)
+def scene_at(scene, f):
+    """Frame ``f`` of a loaded scene, as a still Scene of its own (the scene itself when
+    it has no animation): its data with the keyed values and the turned eye set,
+    validated as if they had been given with --set (so the default headlight, which
+    shines from the eye, turns with it), with the meshes built once for all frames."""
+    anim = scene.animation
     if anim is None:
         return scene
-    from .scene import scene_from_dict
+    from .scene import keyed_data, scene_from_dict
 
-    frame = scene
-    if anim.keys:
-        overrides = [f"{key}={json.dumps(value_at(points, f))}"
-                     for key, points in anim.keys.items()]
-        frame = scene_from_dict(anim.data, source=scene.source, base_dir=scene.base_dir,
-                                overrides=list(anim.overrides) + overrides,
-                                mesh_cache=mesh_cache)
+    def still(also=None):
+        return scene_from_dict(keyed_data(anim, f, also), source=scene.source,
+                               base_dir=scene.base_dir, mesh_cache=anim.meshes)
+
+    frame = still()
     if anim.degrees:
         cam = frame.camera
         eye = orbit_eye(cam.eye, cam.target, cam.up, f / anim.frames * anim.degrees)
-        frame = dataclasses.replace(frame, camera=dataclasses.replace(cam, eye=eye))
+        frame = still({"camera.eye": [float(c) for c in eye]})
     return frame
 
 
@@ -99,9 +96,8 @@ def frames_of_scene(scene, frames=None, name=None):
     from pathlib import Path
 
     name = name or Path(str(scene.source)).stem
-    cache = {}
     for f in frame_numbers(scene, frames):
-        yield name, f, scene_at(scene, f, cache)
+        yield name, f, scene_at(scene, f)
 
 
 def frames_of_file(path, frames=None, overrides=()):

@@ -27,9 +27,11 @@ def scene_paths():
 
 
 def render_scene(path):
+    """The scene's image: frame 0 of an animated one."""
     import renderer
+    from renderer import animation
 
-    return renderer.render(renderer.load_scene(path))
+    return renderer.render(animation.scene_at(renderer.load_scene(path), 0))
 
 
 def main(names):

@@ -520,7 +520,7 @@ def test_unknown_key_with_suggestion(tmp_path):
 
 def test_unknown_key_without_suggestion(tmp_path):
     assert error(tmp_path, "xyzzy: 1\n" + SPHERE) == (
-        f"{src(tmp_path)}: xyzzy: unknown key; expected one of image, camera, lights, materials, objects, render")
+        f"{src(tmp_path)}: xyzzy: unknown key; expected one of image, camera, lights, materials, objects, render, animation")
 
 
 @pytest.mark.parametrize("text, message", [

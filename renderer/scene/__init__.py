@@ -53,7 +53,9 @@ from ..tolerances import MIN_UP_SINE  # noqa: F401
 from .describe import describe
 from .keys import NODE_KINDS, accepted_keys, primitive_types, procedural_names
 from .loading import load_scene, scene_from_dict
+from .nodes import keyed_data
 from .model import (
+    Animation,
     DEFAULT_DETAIL_FILTER,
     DEFAULT_FILTER,
     MAX_IMAGE_SIZE,
@@ -75,9 +77,9 @@ from .model import (
 from .overrides import OVERRIDE_SOURCE
 
 __all__ = [
-    "BumpMapSpec", "Camera", "ImageSpec", "Light", "Material", "NormalMapSpec",
+    "Animation", "BumpMapSpec", "Camera", "ImageSpec", "Light", "Material", "NormalMapSpec",
     "ProceduralSpec", "RenderSettings", "Scene", "SceneObject", "TextureSpec", "Transform",
     "DEFAULT_DETAIL_FILTER", "DEFAULT_FILTER", "MAX_IMAGE_SIZE", "MAX_SAMPLES",
     "NODE_KINDS", "OVERRIDE_SOURCE", "PHONG_MAP_SIZES", "accepted_keys", "describe",
-    "load_scene", "primitive_types", "procedural_names", "scene_from_dict",
+    "keyed_data", "load_scene", "primitive_types", "procedural_names", "scene_from_dict",
 ]

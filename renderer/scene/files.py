@@ -48,10 +48,13 @@ def _meshes_module():
     return meshes
 
 
-def _load_meshes(objects):
-    """Load each distinct mesh file once and build each primitive; a MeshError names the key."""
+def _load_meshes(objects, cache=None):
+    """Load each distinct mesh file once and build each primitive; a MeshError names the key.
+
+    ``cache`` ({}) keeps the meshes for later calls: the frames of an animation share
+    the meshes and primitives their keys do not change."""
     meshes = _meshes_module()
-    cache = {}
+    cache = {} if cache is None else cache
     for obj in objects:
         if obj.mesh_path is not None:
             where, cache_key = f"{obj.key}.mesh", obj.mesh_path.resolve()
@@ -63,8 +66,11 @@ def _load_meshes(objects):
             obj.mesh = cache[cache_key]
         else:
             kind, params = obj.primitive
+            cache_key = ("primitive", kind, repr(sorted(params.items())))
             try:
-                obj.mesh = meshes.PRIMITIVES[kind].build(**params)
+                if cache_key not in cache:
+                    cache[cache_key] = meshes.PRIMITIVES[kind].build(**params)
             except MeshError as err:
                 raise _Invalid(f"{obj.key}.primitive", _one_line(str(err))) from None
+            obj.mesh = cache[cache_key]
 

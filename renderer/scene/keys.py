@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from .files import _meshes_module, _procedural_module
 from .nodes import (
-    _BUMP_MAP_KEYS, _CAMERA_KEYS, _IMAGE_KEYS, _NORMAL_MAP_KEYS, _RENDER_KEYS, _TOP_KEYS,
+    _ANIMATION_KEYS, _BUMP_MAP_KEYS, _CAMERA_KEYS, _IMAGE_KEYS, _NORMAL_MAP_KEYS, _ORBIT_KEYS,
+    _RENDER_KEYS, _TOP_KEYS,
     _TRANSFORM_KEYS, _light_keys, _material_keys, _object_keys, _primitive_keys,
     _procedural_keys, _texture_keys,
 )
@@ -18,7 +19,8 @@ from ..kinds import LIGHT_TYPES
 
 #: The node kinds, as the headings of the format's reference name them, in its order.
 NODE_KINDS = ("image", "camera", "lights", "materials", "textures", "procedural textures",
-              "normal_map", "bump_map", "objects", "transform", "primitives", "render")
+              "normal_map", "bump_map", "objects", "transform", "primitives", "render",
+              "animation")
 #: The keys of a scene file's top level (each is also a node kind).
 TOP_LEVEL_KEYS = _TOP_KEYS
 
@@ -51,6 +53,7 @@ def accepted_keys():
         "transform": tuple(_TRANSFORM_KEYS),
         "primitives": _union(_primitive_keys(spec) for spec in primitives),
         "render": tuple(_RENDER_KEYS),
+        "animation": _union([_ANIMATION_KEYS, _ORBIT_KEYS]),
     }
 
 

@@ -40,11 +40,14 @@ def load_scene(path, overrides=(), warn=True) -> Scene:
     return scene
 
 
-def scene_from_dict(data, source="<scene>", base_dir=".", overrides=()) -> Scene:
+def scene_from_dict(data, source="<scene>", base_dir=".", overrides=(),
+                    mesh_cache=None) -> Scene:
     """Validate already-parsed scene data; relative paths start at ``base_dir``.
 
     ``data`` is not modified (overrides copy what they change). Settings that have no
-    effect are listed in the scene's ``warnings``, not printed.
+    effect are listed in the scene's ``warnings``, not printed. ``mesh_cache`` (a dict
+    kept by the caller) reuses meshes and primitives built by earlier calls: the frames
+    of an animation.
     """
     source = str(source)
     if data is None:
@@ -54,7 +57,7 @@ def scene_from_dict(data, source="<scene>", base_dir=".", overrides=()) -> Scene
     data = _apply_overrides(data, overrides)
     try:
         with _collecting_warnings() as found:
-            scene = _scene(data, source, pathlib.Path(base_dir))
+            scene = _scene(data, source, pathlib.Path(base_dir), mesh_cache)
     except _Invalid as err:
         raise SceneError(source, err.where, err.message) from None
     scene.warnings.extend(str(SceneError(source, where, message)) for where, message in found)

@@ -21,6 +21,7 @@ DEFAULT_DETAIL_FILTER = "bilinear"
 PHONG_MAP_SIZES = (16, 4096)
 MAX_IMAGE_SIZE = 65536
 MAX_SAMPLES = 16
+MAX_FRAMES = 1_000_000
 
 
 def _vec(*values):
@@ -185,6 +186,23 @@ class RenderSettings:
 
 
 @dataclass
+class Animation:
+    """A scene's ``animation`` section: frames 0 .. ``frames`` - 1 at ``fps``; over them
+    the eye turns ``degrees`` about the target; ``keys`` maps a ``--set`` key path to its
+    [(frame, value), ...] sorted by frame. ``data`` is the scene's data (its ``--set``
+    overrides applied) without the section: frame f is that data with every keyed value
+    of f set, validated (renderer.animation)."""
+
+    frames: int = 1
+    fps: float = 24.0
+    degrees: float = 0.0
+    keys: dict = field(default_factory=dict)
+    data: dict = field(default_factory=dict)
+    #: The meshes built for the scene and its key frames, for the frames to reuse.
+    meshes: dict = field(default_factory=dict, repr=False, compare=False)
+
+
+@dataclass
 class Scene:
     """A validated scene. ``lights_given`` is False when the file has no ``lights`` key
     and ``lights`` is the headlight. ``warnings`` are one-line messages (``scene.yaml:
@@ -201,3 +219,4 @@ class Scene:
     objects: list[SceneObject]
     render: RenderSettings
     warnings: list[str] = field(default_factory=list)
+    animation: Animation | None = None   # None: a still, one frame

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import math
 import pathlib
 import types
 
@@ -20,6 +21,7 @@ from ..kinds import (
     CULL_MODES, LIGHT_TYPES, NORMAL_MAP_SPACES, PARAM_KINDS, PER_PIXEL_SHADING, PROJECTIONS,
     SHADING_MODES, TEXTURE_FILTERS, TEXTURE_WRAPS, VISIBILITY_MODES,
 )
+from ..errors import SceneError
 from ..tolerances import MIN_UP_SINE
 from .checks import (
     _article, _as_is, _attenuation, _boolean, _broadcast, _choice, _color, _compact,
@@ -28,16 +30,18 @@ from .checks import (
 )
 from .files import _image_file, _load_meshes, _meshes_module, _procedural_module
 from .model import (
-    BumpMapSpec, Camera, DEFAULT_DETAIL_FILTER, DEFAULT_FILTER, ImageSpec, Light,
-    Material, MAX_IMAGE_SIZE, MAX_SAMPLES, NormalMapSpec, PHONG_MAP_SIZES,
+    Animation, BumpMapSpec, Camera, DEFAULT_DETAIL_FILTER, DEFAULT_FILTER, ImageSpec, Light,
+    Material, MAX_FRAMES, MAX_IMAGE_SIZE, MAX_SAMPLES, NormalMapSpec, PHONG_MAP_SIZES,
     ProceduralSpec, RenderSettings, Scene, SceneObject, TextureSpec, Transform,
 )
 
-_TOP_KEYS = ("image", "camera", "lights", "materials", "objects", "render")
+_TOP_KEYS = ("image", "camera", "lights", "materials", "objects", "render", "animation")
 
 
-def _scene(data, source, base_dir):
+def _scene(data, source, base_dir, mesh_cache=None):
     _fields(data, "", dict.fromkeys(_TOP_KEYS, _as_is))
+    if mesh_cache is None and "animation" in data:
+        mesh_cache = {}     # the frames share the meshes their keys do not change
     image = _image(data.get("image", {}), "image")
     camera = _camera(data.get("camera", {}), "camera")
     lights_given = "lights" in data
@@ -46,11 +50,99 @@ def _scene(data, source, base_dir):
     materials = _materials(data.get("materials", {}), "materials", base_dir)
     if "objects" not in data:
         raise _Invalid("objects", "required key is missing; a scene needs at least one object")
-    objects = _objects(data["objects"], "objects", base_dir, materials)
-    return Scene(
+    objects = _objects(data["objects"], "objects", base_dir, materials, mesh_cache)
+    scene = Scene(
         source=source, base_dir=base_dir, image=image, camera=camera, lights=lights,
         lights_given=lights_given, materials=materials, objects=objects, render=render,
     )
+    if "animation" in data:
+        scene.animation = _animation(data["animation"], "animation", data, source, base_dir,
+                                     mesh_cache)
+    return scene
+
+
+_ORBIT_KEYS = {"degrees": lambda v, w: _number(v, w)}
+_ANIMATION_KEYS = {
+    "frames": lambda v, w: _integer(v, w, 1, MAX_FRAMES),
+    "fps": lambda v, w: _number(v, w, 0, 1000, exclusive=True),
+    "orbit": lambda v, w: _fields(v, w, _ORBIT_KEYS).get("degrees", 0.0),
+    "keys": _as_is,
+}
+
+
+def _animation(node, path, data, source, base_dir, mesh_cache):
+    """The ``animation`` section. Every keyed value is checked where it is given: the
+    scene is validated at each key frame with the keys' values there, so a value out of
+    range names its key and frame now, not when that frame renders."""
+    fields = _fields(node, path, _ANIMATION_KEYS)
+    keys = _animation_keys(node.get("keys", {}), _join(path, "keys"))
+    still = {key: value for key, value in data.items() if key != "animation"}
+    anim = Animation(frames=fields.get("frames", 1), fps=fields.get("fps", 24.0),
+                     degrees=fields.get("orbit", 0.0), keys=keys, data=still,
+                     meshes=mesh_cache)
+    for f in sorted({k for points in keys.values() for k, _ in points}):
+        try:
+            _scene(keyed_data(anim, f), source, base_dir, mesh_cache)
+        except _Invalid as err:
+            raise _Invalid(err.where, f"{err.message} (at frame {f} of animation.keys)") from None
+    return anim
+
+
+def _animation_keys(node, path):
+    """{key path: [(frame, value), ...] sorted}: numeric values (a number or a list of
+    numbers, one length per key) at frames >= 0."""
+    from .overrides import APPEND, _parse_keypath
+
+    if not isinstance(node, dict):
+        raise _Invalid(path, f"expected a mapping of key paths to {{frame: value}}, got {_show(node)}")
+    keys = {}
+    for keypath, frames in node.items():
+        where = _join(path, str(keypath))
+        if not isinstance(keypath, str):
+            raise _Invalid(where, f"expected a key path such as camera.fov, got {_show(keypath)}")
+        try:
+            tokens = _parse_keypath(keypath)
+        except SceneError as err:
+            raise _Invalid(where, err.message) from None
+        if APPEND in tokens:
+            raise _Invalid(where, "[+] appends with --set; a key names an existing value")
+        if not isinstance(frames, dict) or not frames:
+            raise _Invalid(where, f"expected a mapping of frames to values, got {_show(frames)}")
+        points, shape = [], None
+        for frame, value in frames.items():
+            at = _item(where, frame) if isinstance(frame, int) else _join(where, str(frame))
+            frame = _integer(frame, at, 0, MAX_FRAMES)
+            flat = value if isinstance(value, list) else [value]
+            if not flat or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                   for v in flat):
+                raise _Invalid(at, f"expected a number or a list of numbers, got {_show(value)}")
+            if not all(math.isfinite(v) for v in flat):
+                raise _Invalid(at, f"must be finite, got {_show(value)}")
+            here = len(flat) if isinstance(value, list) else None
+            if shape is not None and here != shape:
+                raise _Invalid(at, f"expected {'a number' if shape is None else f'{shape} numbers'} "
+                                   f"like the other frames, got {_show(value)}")
+            shape = here
+            points.append((frame, value))
+        keys[keypath] = sorted(points, key=lambda p: p[0])
+    return keys
+
+
+def keyed_data(anim, f, also=None):
+    """The scene data of frame ``f``: ``anim.data`` with every keyed value of f set, and
+    the values of ``also`` ({key path: value}, the orbit's eye) after them."""
+    from ..animation import value_at
+    from .overrides import _parse_keypath, _set_path
+
+    data = anim.data
+    values = {keypath: value_at(points, f) for keypath, points in anim.keys.items()}
+    values.update(also or {})
+    for keypath, value in values.items():
+        try:
+            data = _set_path(data, _parse_keypath(keypath), value, keypath)
+        except SceneError as err:
+            raise _Invalid(_join("animation.keys", keypath), err.message) from None
+    return data
 
 
 # Each node's table {key: checker(value, where)}: what ``_fields`` reads, and what
@@ -449,14 +541,14 @@ def _colour_map(value, where):
     return np.array(rows, dtype=np.float64)
 
 
-def _objects(node, path, base_dir, materials):
+def _objects(node, path, base_dir, materials, mesh_cache=None):
     if not isinstance(node, list):
         raise _Invalid(path, f"expected a list of objects, got {_show(node)}")
     if not node:
         raise _Invalid(path, "must be a non-empty list; a scene needs at least one object")
     # Validate every object before loading any mesh: bad input fails fast.
     objects = [_object(item, _item(path, i), base_dir, materials) for i, item in enumerate(node)]
-    _load_meshes(objects)
+    _load_meshes(objects, mesh_cache)
     for obj in objects:
         _check_uvs(obj)
     return objects

@@ -59,6 +59,7 @@ CAPTIONS = {
     "textures_maps": "bricks plain, with a tangent-space normal map, with a bump map",
     "textures_mesh": "textured meshes (phong and gouraud) on a grazing ground",
     "textures_npot": "a non-power-of-two texture with trilinear mipmaps",
+    "turntable": "an animation: the eye orbits the knot over 48 frames (frame 0 shown)",
     "textures_perspective": "perspective-correct texture interpolation",
     "textures_phong_map": "phong, phong_map and matcap side by side",
     "textures_specular": "a specular map on a wall and a sphere",
