@@ -18,7 +18,9 @@ class SceneError(ScanlineError):
         self.source = str(source) if source is not None else "<scene>"
         self.where = where
         self.message = message
-        text = f"{self.source}: {where}: {message}" if where else f"{self.source}: {message}"
+        shown = self.source if len(self.source) <= 160 else (   # a name of hundreds of bytes
+            self.source[:60] + "..." + self.source[-60:])
+        text = f"{shown}: {where}: {message}" if where else f"{shown}: {message}"
         super().__init__(text)
 
 

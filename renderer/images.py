@@ -143,6 +143,13 @@ def check_output_path(path, size=None):
         raise OutputError(f"{name}: '{folder}' is not a folder")
     if os.path.isdir(name):
         raise OutputError(f"{name}: is a folder, not an image file")
+    try:
+        longest = os.pathconf(shown_folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        longest = 255
+    if len(os.fsencode(os.path.basename(name))) > longest:
+        raise OutputError(f"{_cut(name)}: the file name is longer than this folder allows "
+                          f"({longest} bytes)")
     ext = os.path.splitext(name)[1]
     if not ext:
         raise OutputError(
@@ -161,6 +168,11 @@ def check_output_path(path, size=None):
         raise OutputError(f"{name}: {fmt} holds images up to {limit} pixels a side, "
                           f"this one is {size[0]}x{size[1]}")
     return fmt
+
+
+def _cut(name, most=120):
+    """A path for a message, its middle cut when it is long."""
+    return name if len(name) <= most else name[: most // 2] + "..." + name[-most // 2:]
 
 
 # --------------------------------------------------------------------------- memory
@@ -338,8 +350,8 @@ def write_bytes(data, path):
     except OSError:
         mode = 0o666 & ~_umask()
     try:
-        tmp = tempfile.NamedTemporaryFile(
-            dir=folder, delete=False, suffix=ext, prefix=f".{os.path.basename(name)}."
+        tmp = tempfile.NamedTemporaryFile(   # a short name: any name that fits, fits here
+            dir=folder, delete=False, suffix=ext[:16], prefix=f".{os.path.basename(name)[:64]}."
         )
     except OSError as exc:
         raise OutputError(f"{name}: cannot write image: {_reason(exc)}") from exc

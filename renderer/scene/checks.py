@@ -261,25 +261,58 @@ _SHOW_LIMIT = 80
 
 
 def _show(value):
-    """A value as the scene would spell it, one line, cut at ``_SHOW_LIMIT`` characters."""
-    text = _spell(value)
+    """A value as the scene would spell it, one line, cut at ``_SHOW_LIMIT`` characters.
+
+    Spelled piece by piece and stopped once past the limit, so a value of a billion
+    nodes (YAML aliases, shared rather than copied) or one that holds itself costs no
+    more than a short one."""
+    pieces, room = [], [_SHOW_LIMIT + 1]
+    _spell(value, pieces, room)
+    text = "".join(pieces)
     return text if len(text) <= _SHOW_LIMIT else text[: _SHOW_LIMIT - 3] + "..."
 
 
-def _spell(value):
+def _spell(value, pieces, room):
+    """Append the spelling of ``value`` to ``pieces`` until ``room`` [characters] runs out."""
+    def put(text):
+        pieces.append(text)
+        room[0] -= len(text)
+
+    if room[0] <= 0:
+        return
     if value is None:
-        return "null"
-    if isinstance(value, (bool, np.bool_)):
-        return "true" if value else "false"
-    if isinstance(value, np.ndarray):
-        return "[" + ", ".join(_compact(float(x)) for x in value.ravel()) + "]"
-    if isinstance(value, np.generic):
-        return _spell(value.item())
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_spell(item) for item in value) + "]"
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{_spell(k)}: {_spell(v)}" for k, v in value.items()) + "}"
-    return repr(value)
+        put("null")
+    elif isinstance(value, (bool, np.bool_)):
+        put("true" if value else "false")
+    elif isinstance(value, np.ndarray):
+        _spell_items([_compact(float(x)) for x in value.ravel()[:_SHOW_LIMIT]], "[", "]",
+                     pieces, room, put, lambda item: put(item))
+    elif isinstance(value, np.generic):
+        _spell(value.item(), pieces, room)
+    elif isinstance(value, (list, tuple)):
+        _spell_items(value, "[", "]", pieces, room, put,
+                     lambda item: _spell(item, pieces, room))
+    elif isinstance(value, dict):
+        def pair(item):
+            _spell(item[0], pieces, room)
+            put(": ")
+            _spell(item[1], pieces, room)
+        _spell_items(value.items(), "{", "}", pieces, room, put, pair)
+    elif isinstance(value, int) and abs(value) > 10 ** 60:
+        put(f"an integer of {len(str(abs(value))) if abs(value) < 10 ** 4000 else 'thousands of'} digits")
+    else:
+        put(repr(value)[: room[0] + 1])
+
+
+def _spell_items(items, opening, closing, pieces, room, put, each):
+    put(opening)
+    for k, item in enumerate(items):
+        if room[0] <= 0:
+            return
+        if k:
+            put(", ")
+        each(item)
+    put(closing)
 
 
 def _compact(number):

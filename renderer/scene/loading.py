@@ -24,14 +24,7 @@ def load_scene(path, overrides=(), warn=True) -> Scene:
     """
     source = str(path)
     path = pathlib.Path(path)
-    try:
-        text = path.read_bytes()
-    except FileNotFoundError:
-        raise SceneError(source, None, "file not found") from None
-    except IsADirectoryError:
-        raise SceneError(source, None, "is a directory, not a scene file") from None
-    except OSError as err:
-        raise SceneError(source, None, f"cannot read: {err.strerror or err}") from None
+    text = _read_scene_file(path, source)
     data = _parse_yaml(text, source)
     scene = scene_from_dict(data, source, path.parent, overrides)
     if warn:
@@ -101,15 +94,116 @@ _Loader.add_implicit_resolver(
 )
 
 
-def _parse_yaml(text, source):
-    """Parse YAML bytes or text; a syntax error is a SceneError at ``line N``."""
+#: What a scene file may be, so that no file, however made, exhausts memory or time:
+#: its size, the nodes its aliases expand to (each alias counts as a copy of what it
+#: names), how deep it nests, and how long one value may be. A hand-written scene is
+#: far inside each; a generated one with a million vertices inline would be past them
+#: (meshes belong in mesh files).
+MAX_SCENE_BYTES = 16 * 2 ** 20
+MAX_EXPANDED_NODES = 1_000_000
+MAX_DEPTH = 64
+MAX_SCALAR = 4096
+
+
+def _read_scene_file(path, source):
+    """The bytes of a scene file: a regular file of at most MAX_SCENE_BYTES."""
+    import os
+    import stat
+
     try:
-        return yaml.load(text, Loader=_Loader)
+        # Opened without blocking: a FIFO would otherwise wait here for a writer.
+        with open(os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)), "rb") as handle:
+            info = os.fstat(handle.fileno())
+            if stat.S_ISDIR(info.st_mode):
+                raise IsADirectoryError
+            if not stat.S_ISREG(info.st_mode):
+                raise SceneError(source, None, "not a regular file (a device, a pipe or a "
+                                 "socket); a scene is a YAML file")
+            text = handle.read(MAX_SCENE_BYTES + 1)
+    except FileNotFoundError:
+        raise SceneError(source, None, "file not found") from None
+    except IsADirectoryError:
+        raise SceneError(source, None, "is a directory, not a scene file") from None
+    except OSError as err:
+        raise SceneError(source, None, f"cannot read: {err.strerror or err}") from None
+    if len(text) > MAX_SCENE_BYTES:
+        raise SceneError(source, None, f"larger than {MAX_SCENE_BYTES // 2 ** 20} MB, the "
+                         "most a scene file may be (meshes belong in mesh files)")
+    return text
+
+
+def _check_graph(root):
+    """Refuse a composed YAML graph that holds itself (a recursive alias), nests deeper
+    than MAX_DEPTH, expands to more than MAX_EXPANDED_NODES, or has a value longer than
+    MAX_SCALAR; counted over the graph with shared nodes counted once per use, without
+    building the expansion. Raises (mark, message)."""
+    size = {}
+    on_path = set()
+
+    def visit(node, depth):
+        key = id(node)
+        if key in size:
+            return size[key]
+        if key in on_path:
+            raise _GraphError(node.start_mark, "an alias refers to a node that holds it "
+                              "(a recursive alias)")
+        if depth > MAX_DEPTH:
+            raise _GraphError(node.start_mark, f"nested more than {MAX_DEPTH} levels deep")
+        if isinstance(node, yaml.ScalarNode):
+            if len(node.value) > MAX_SCALAR:
+                raise _GraphError(node.start_mark, f"a value of {len(node.value):,} "
+                                  f"characters; the most is {MAX_SCALAR:,}")
+            size[key] = 1
+            return 1
+        on_path.add(key)
+        children = (node.value if isinstance(node, yaml.SequenceNode)
+                    else [n for pair in node.value for n in pair])
+        total = 1 + sum(visit(child, depth + 1) for child in children)
+        on_path.discard(key)
+        if total > MAX_EXPANDED_NODES:
+            raise _GraphError(node.start_mark, f"its aliases expand to more than "
+                              f"{MAX_EXPANDED_NODES:,} values")
+        size[key] = total
+        return total
+
+    visit(root, 0)
+
+
+class _GraphError(Exception):
+    def __init__(self, mark, message):
+        super().__init__(message)
+        self.mark = mark
+        self.message = message
+
+
+def _parse_yaml(text, source):
+    """Parse YAML bytes or text; a syntax error is a SceneError at ``line N``, and so is
+    a document past the limits of :func:`_check_graph`."""
+    if isinstance(text, str):
+        try:
+            text.encode("utf-8")
+        except UnicodeEncodeError:
+            raise SceneError(source, None, "not UTF-8 text") from None
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_graph(node)
+        return loader.construct_document(node)
+    except _GraphError as err:
+        raise SceneError(source, f"line {err.mark.line + 1}", err.message) from None
+    except RecursionError:
+        raise SceneError(source, None, f"nested more than {MAX_DEPTH} levels deep") from None
+    except ValueError as err:   # an integer of thousands of digits, and the like
+        raise SceneError(source, None, f"a value cannot be read: {_one_line(str(err))}") from None
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         where = f"line {mark.line + 1}" if mark is not None else None
         raise SceneError(source, where, _one_line(err.problem or err.context or str(err))) from None
     except yaml.YAMLError as err:  # ReaderError: bytes that are not text
         raise SceneError(source, None, str(err).strip().splitlines()[0]) from None
+    finally:
+        loader.dispose()
 
 

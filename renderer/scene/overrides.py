@@ -8,7 +8,6 @@ caller's data is never modified; missing mappings (and lists before ``[+]``) are
 """
 from __future__ import annotations
 
-import yaml
 
 from ..errors import SceneError
 from .checks import _item, _join, _label, _one_line, _show
@@ -42,19 +41,22 @@ def _apply_overrides(data, overrides):
 def _apply_override(data, text):
     if not isinstance(text, str):
         raise SceneError(OVERRIDE_SOURCE, None, f"expected key.path=value, got {_show(text)}")
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:   # bytes of another encoding, through the command line
+        raise SceneError(OVERRIDE_SOURCE, None, f"not UTF-8 text: {_show(text)}") from None
     keypath, equals, raw = text.partition("=")
     keypath = keypath.strip()
     if not equals or not keypath:
         raise SceneError(OVERRIDE_SOURCE, _label(text), "expected key.path=value, e.g. camera.fov=45")
     tokens = _parse_keypath(keypath)
     where = _label(keypath)
-    from .loading import _Loader  # here: loading imports this module
+    from .loading import _parse_yaml  # here: loading imports this module
 
     try:
-        value = yaml.load(raw, Loader=_Loader)
-    except yaml.YAMLError as err:
-        problem = getattr(err, "problem", None) or getattr(err, "reason", None) or str(err)
-        raise SceneError(OVERRIDE_SOURCE, where, f"cannot parse the value: {_one_line(problem)}") from None
+        value = _parse_yaml(raw, OVERRIDE_SOURCE)   # the limits of a scene file, too
+    except SceneError as err:
+        raise SceneError(OVERRIDE_SOURCE, where, f"cannot parse the value: {err.message}") from None
     return _set_path(data, tokens, value, where)
 
 
