@@ -203,6 +203,15 @@ def _available_memory():
     return pages * page_size
 
 
+def memory_shortfall(needed):
+    """None when ``needed`` bytes fit in the memory available now, else the reason,
+    ``needs 52.4 GB; this machine has 23.4 GB available``, for a one-line error."""
+    available = _available_memory()
+    if available is None or needed <= available:
+        return None
+    return f"needs {_format_bytes(needed)}; this machine has {_format_bytes(available)} available"
+
+
 def _format_bytes(count):
     """``1240000000000`` -> ``"1.2 TB"`` (decimal units, one decimal)."""
     if count < 1000:

@@ -39,6 +39,7 @@ import math
 import os
 import pathlib
 import threading
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,6 +117,25 @@ def _picture_to_float(picture):
     return np.asarray(picture, dtype=np.uint8).astype(np.float32) / np.float32(CHANNEL8_MAX)
 
 
+#: Textures larger than this on a side are read reduced by a whole factor (box
+#: filtered, Pillow's reduce) to fit: a 9000x9000 image becomes 4500x4500. Larger
+#: than any texture a render needs here, and it bounds a texture's memory (with its
+#: mipmaps, under 1.1 GB) whatever file a scene names.
+MAX_TEXTURE_SIDE = 8192
+
+
+def _reduced(picture):
+    """``picture`` reduced by a whole factor on each side (the mean of factor x factor
+    blocks) to fit MAX_TEXTURE_SIDE, unless a JPEG draft already decoded it that small."""
+    width, height = picture.size
+    factor = -(-max(width, height) // MAX_TEXTURE_SIDE)
+    if factor <= 1:
+        return picture
+    if picture.mode not in ("L", "RGB", "RGBA", "I", "F", "I;16"):
+        picture = picture.convert("RGBA" if "A" in picture.getbands() else "RGB")
+    return picture.reduce(factor)
+
+
 def load_image(path):
     """Decode an image file into texel values.
 
@@ -143,7 +163,11 @@ def load_image(path):
     """
     name = os.fspath(path)
     try:
-        picture = Image.open(name)
+        with warnings.catch_warnings():
+            # Pillow's warning of a possible decompression bomb: the size is checked
+            # against memory below, and a large image read reduced.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            picture = Image.open(name)
     except FileNotFoundError as exc:
         raise TextureError(name, "no such file") from exc
     except IsADirectoryError as exc:
@@ -152,9 +176,24 @@ def load_image(path):
         raise TextureError(name, "not an image Pillow can read") from exc
     except Exception as exc:  # permissions, decompression bombs, plugin parse errors
         raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
+    from .images import memory_shortfall   # here: images is no part of any kernel
+
     with picture:
+        width, height = picture.size
+        factor = -(-max(width, height) // MAX_TEXTURE_SIDE)
+        # Decoding costs a byte a channel, the float texels and their mipmaps 16 more.
+        short = memory_shortfall(
+            width * height * (len(picture.getbands()) + 16 * 3 // factor ** 2))
+        if short:
+            raise TextureError(name, f"a {width}x{height} image: decoding it {short}")
         try:
-            picture.load()
+            if factor > 1:   # JPEG decodes straight at the reduced size; others reduce
+                picture.draft(picture.mode, (width // factor, height // factor))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+                picture.load()
+            if factor > 1:
+                picture = _reduced(picture)
             rgb = _picture_to_float(picture)
         except Exception as exc:  # truncated or corrupt data, unsupported mode
             raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
@@ -192,6 +231,13 @@ def _downsample(level, axis):
     n = level.shape[axis]
     if n == 1:
         return level
+    if n % 2 == 0:
+        # Each output is the mean of two inputs: the taps below give weights 1/2, 1/2
+        # (and two of 0), so this is the same sum to the bit, without their (m, 4)
+        # gather, which took four times the level's memory (2.5 GB at 4500 x 4500).
+        first = level[0::2] if axis == 0 else level[:, 0::2]
+        second = level[1::2] if axis == 0 else level[:, 1::2]
+        return first * 0.5 + second * 0.5
     index, weight = _box_taps(n)
     taken = np.take(level, index, axis=axis)       # the axis becomes (m, T)
     shape = [1] * taken.ndim

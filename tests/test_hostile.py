@@ -137,3 +137,59 @@ def test_fuzzed_scenes_load_or_fail_in_one_line(tmp_path, data, mutate):
         assert len(message) < 600
     else:
         assert scene.objects and scene.image.width >= 1
+
+
+# ---------------------------------------------------------------------- sizes
+
+
+def test_a_tessellation_too_large_for_memory_is_refused_before_building(tmp_path):
+    line = one_line_error(tmp_path, "objects: [{primitive: {type: torus_knot, segments: "
+                                    "100000, tube_segments: 1024}}]\n")
+    assert "objects[0].primitive: 204,800,000 triangles: needs 52.4 GB" in line
+
+
+def test_primitive_triangle_estimates_bound_what_is_built():
+    from renderer.meshes import PRIMITIVES
+
+    for kind, spec in PRIMITIVES.items():
+        params = {name: p.default for name, p in spec.params.items()}
+        for name in ("segments", "rings", "subdivisions", "tube_segments"):
+            if name in params:
+                params[name] = 37
+        built = len(spec.build(**params).faces)
+        assert built <= spec.triangles(**params) <= 1.1 * built + 12, kind
+
+
+def _flat_png(path, side):
+    from PIL import Image
+
+    Image.new("RGB", (side, side), (200, 100, 50)).save(path)
+
+
+def test_a_huge_texture_is_read_reduced_in_bounded_memory(tmp_path):
+    """A 9000 x 9000 PNG (a few hundred kB) on a 64 x 48 render: read at 4500 x 4500, the
+    whole render within 2 GB (it peaked at 11.2 GB when the texture was read whole)."""
+    import subprocess
+    import sys
+
+    from renderer import textures
+
+    _flat_png(tmp_path / "huge.png", 9000)
+    assert textures.load_image(tmp_path / "huge.png").shape == (4500, 4500, 3)
+    scene = tmp_path / "huge.yaml"
+    scene.write_text("image: {width: 64, height: 48}\nobjects:\n  - primitive: {type: plane, size: 4}\n"
+                     "    transform: {rotate: [90, 0, 0]}\n"
+                     "    material: {shading: unlit, texture: {image: huge.png}}\n")
+    probe = ("import resource, sys, renderer; from renderer import images; "
+             "images.write_image(renderer.render(renderer.load_scene(sys.argv[1])), "
+             "sys.argv[2]); print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    done = subprocess.run([sys.executable, "-c", probe, str(scene), str(tmp_path / "o.png")],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    peak_mb = int(done.stdout.split()[-1]) / 1024
+    assert peak_mb < 2000, f"peak {peak_mb:.0f} MB"
+    from renderer import images
+
+    image = images.read_image(tmp_path / "o.png")
+    # The texture's colour times the default diffuse 0.8, over a third of the image.
+    assert (image == [160, 80, 40]).all(axis=2).mean() > 0.3

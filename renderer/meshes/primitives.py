@@ -35,6 +35,9 @@ class PrimitiveSpec:
     build: Callable[..., Mesh]
     params: dict
     doc: str
+    #: The triangles it will have for given parameters, known before building it (so
+    #: that a tessellation too large for memory is refused, not attempted).
+    triangles: Callable[..., int] = lambda **params: 12
 
 
 def _grid_faces(rows, columns):
@@ -441,11 +444,13 @@ PRIMITIVES = {
             "rings": Param(16, "int", 2, _COUNT_MAX),
         },
         "UV sphere, poles on the y axis, u around (seam at -Z), v from south to north",
+        lambda segments, rings, **_: 2 * segments * rings,
     ),
     "plane": PrimitiveSpec(
         build_plane,
         {"size": _SIZE, "subdivisions": Param(1, "int", 1, _COUNT_MAX)},
         "square in the XZ plane facing +Y, u along +X, v along -Z",
+        lambda subdivisions, **_: 2 * subdivisions ** 2,
     ),
     "cylinder": PrimitiveSpec(
         build_cylinder,
@@ -455,6 +460,7 @@ PRIMITIVES = {
             "segments": Param(32, "int", 3, 65536),
         },
         "capped cylinder along y with hard-edged caps, u around, v up the side",
+        lambda segments, **_: 4 * segments,
     ),
     "torus": PrimitiveSpec(
         build_torus,
@@ -465,6 +471,7 @@ PRIMITIVES = {
             "rings": Param(24, "int", 3, _COUNT_MAX),
         },
         "torus in the XZ plane, u around the y axis, v around the tube",
+        lambda segments, rings, **_: 2 * segments * rings,
     ),
     "torus_knot": PrimitiveSpec(
         build_torus_knot,
@@ -477,6 +484,7 @@ PRIMITIVES = {
             "tube_segments": Param(16, "int", 3, 1024),
         },
         "tube around a (p, q) torus knot, u along the knot, v around the tube",
+        lambda segments, tube_segments, **_: 2 * segments * tube_segments,
     ),
 }
 # The registry of names is renderer.kinds.PRIMITIVE_TYPES: the same names, in order.

@@ -48,6 +48,22 @@ def _meshes_module():
     return meshes
 
 
+#: Bytes a triangle costs from building to the last render stage, counted generously:
+#: its share of the mesh's arrays (about 50) and of the render's scratch arrays (about
+#: 90; 140 in all measured on a 4 M-triangle torus at 640x480, Phong).
+BYTES_PER_TRIANGLE = 256
+
+
+def _check_primitive_memory(spec, params, where):
+    """Refuse, before building it, a tessellation whose triangles cannot fit in memory."""
+    from ..images import memory_shortfall
+
+    count = spec.triangles(**params)
+    short = memory_shortfall(count * BYTES_PER_TRIANGLE)
+    if short:
+        raise _Invalid(where, f"{count:,} triangles: {short}")
+
+
 def _load_meshes(objects, cache=None):
     """Load each distinct mesh file once and build each primitive; a MeshError names the key.
 
@@ -67,6 +83,7 @@ def _load_meshes(objects, cache=None):
         else:
             kind, params = obj.primitive
             cache_key = ("primitive", kind, repr(sorted(params.items())))
+            _check_primitive_memory(meshes.PRIMITIVES[kind], params, f"{obj.key}.primitive")
             try:
                 if cache_key not in cache:
                     cache[cache_key] = meshes.PRIMITIVES[kind].build(**params)
