@@ -193,3 +193,14 @@ def test_a_huge_texture_is_read_reduced_in_bounded_memory(tmp_path):
     image = images.read_image(tmp_path / "o.png")
     # The texture's colour times the default diffuse 0.8, over a third of the image.
     assert (image == [160, 80, 40]).all(axis=2).mean() > 0.3
+
+
+@pytest.mark.parametrize("node, where", [
+    ("lights: [{type: directional, direction: [0, 0, -1], color: [1e308, 1, 1]}]", "lights[0].color"),
+    ("materials: {m: {diffuse: [1, 1e308, 1]}}", "materials.m.diffuse"),
+    ("materials: {m: {specular: 1e308}}", "materials.m.specular"),
+])
+def test_colours_whose_products_overflow_are_refused(tmp_path, node, where):
+    """A light and a diffuse of 1e308 rendered black (inf times a zero term is NaN)."""
+    line = one_line_error(tmp_path, node + "\n" + SPHERE)
+    assert f"{where}: " in line and "at most 1e6" in line

@@ -92,6 +92,7 @@ def box(monkeypatch):
             "offset": Param(default=(0.0, 0.0, 0.0), kind="vec3", min=None, max=5.0),
         },
         build=build,
+        triangles=lambda **params: 1,
     )
     monkeypatch.setitem(meshes.PRIMITIVES, "testbox", spec)
     return built

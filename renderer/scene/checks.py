@@ -176,11 +176,20 @@ def _attenuation(value, where):
     return attenuation
 
 
+#: The brightest colour component (a light's intensity, a reflectance): far past any
+#: lighting, yet small enough that light times reflectance times every scale the
+#: shading applies stays finite (1e308 times 1e308 is inf, and inf times a zero term NaN,
+#: an image silently black).
+MAX_COLOR = 1e6
+
+
 def _color(value, where):
-    """Linear RGB: 3 finite numbers >= 0."""
+    """Linear RGB: 3 finite numbers in [0, MAX_COLOR]."""
     color = _vector(value, where)
     if np.any(color < 0):
         raise _Invalid(where, f"components must be >= 0, got {_show(value)}")
+    if np.any(color > MAX_COLOR):
+        raise _Invalid(where, f"components must be at most 1e6, got {_show(value)}")
     return color
 
 
@@ -194,7 +203,10 @@ def _broadcast(value, where, size=3):
 def _specular(value, where):
     """A colour, or a number s >= 0 meaning [s, s, s]."""
     if _is_number(value):
-        return np.full(3, _number(value, where, low=0))
+        number = _number(value, where, low=0)
+        if number > MAX_COLOR:
+            raise _Invalid(where, f"must be at most 1e6, got {_show(value)}")
+        return np.full(3, number)
     return _color(value, where)
 
 
