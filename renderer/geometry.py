@@ -54,6 +54,30 @@ def _plane_distance(x, y, z, w, k, g):
     return g * w - y
 
 
+@njit(cache=True, forceinline=True)
+def _onto_plane(work, i, k, g):
+    """Put new vertex i exactly on plane k, the coordinate the plane bounds set from w.
+
+    Interpolated, that coordinate is the difference of two large terms when the edge's
+    ends are far out (a triangle of 1e18 across the view): its rounding error, relative
+    to those ends, can exceed the whole view, and the clipped polygon lose half of it.
+    On the plane by construction, the later planes clip it as inside, and it stays the
+    same function of the edge's two ends (shared edges stay watertight)."""
+    w = work[i, 3]
+    if k == 0:
+        work[i, 2] = -w
+    elif k == 1:
+        work[i, 2] = w
+    elif k == 2:
+        work[i, 0] = -g * w
+    elif k == 3:
+        work[i, 0] = g * w
+    elif k == 4:
+        work[i, 1] = -g * w
+    else:
+        work[i, 1] = g * w
+
+
 @njit(cache=True)
 def _outcode(c, g):
     code = 0
@@ -340,6 +364,7 @@ def emit_kernel(HAS_FLAT, HAS_CONST=True):
                         t = d_in / (d_in - d_out)
                         for e in range(4 + na):
                             work[nn, e] = poly[p_in, e] + t * (poly[p_out, e] - poly[p_in, e])
+                        _onto_plane(work, nn, k, GUARD_BAND)
                         nn += 1
                 n = nn
                 for a in range(n):

@@ -204,3 +204,26 @@ def test_colours_whose_products_overflow_are_refused(tmp_path, node, where):
     """A light and a diffuse of 1e308 rendered black (inf times a zero term is NaN)."""
     line = one_line_error(tmp_path, node + "\n" + SPHERE)
     assert f"{where}: " in line and "at most 1e6" in line
+
+
+@pytest.mark.parametrize("size", [1e3, 1e9, 1e18, 1e30])
+def test_huge_but_finite_geometry_renders_right(size):
+    """A triangle far larger than the view covers all of it: the guard-band clip puts new
+    vertices exactly on its planes (at 1e18 their rounding once lost half the view)."""
+    import numpy as np
+
+    import renderer
+    from renderer.scene import scene_from_dict
+
+    obj = f"v {-size!r} {-size!r} 0\nv {size!r} {-size!r} 0\nv 0 {size!r} 0\nf 1 2 3\n"
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "tri.obj").write_text(obj)
+        scene = scene_from_dict({
+            "image": {"width": 64, "height": 48}, "render": {"cull": "none"},
+            "objects": [{"mesh": "tri.obj", "material": {"shading": "unlit",
+                                                         "diffuse": [1, 0.5, 0.25]}}]},
+            base_dir=tmp)
+        image = renderer.render(scene)
+    assert (image == [255, 128, 64]).all()
