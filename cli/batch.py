@@ -16,7 +16,6 @@ import signal
 import string
 import sys
 import time
-from pathlib import Path
 
 import click
 
@@ -132,10 +131,14 @@ def _check_video_path(path, size):
     if max(size) > limit:
         raise OutputError(f"{path}: a video frame can be at most {limit} pixels a side, "
                           f"this one is {size[0]}x{size[1]}")
-    try:
-        import imageio.v3  # noqa: F401
-    except ImportError as err:
-        raise OutputError(f"{path}: writing video needs imageio: {err}") from err
+    if path.lower().endswith(".mp4"):
+        try:
+            import imageio_ffmpeg
+
+            imageio_ffmpeg.get_ffmpeg_exe()
+        except (ImportError, RuntimeError) as err:
+            raise OutputError(f"{path}: writing .mp4 needs ffmpeg (imageio-ffmpeg): "
+                              f"{str(err).splitlines()[0]}") from err
 
 
 def _readable_image(path):

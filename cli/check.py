@@ -192,7 +192,7 @@ img {{ max-width: 32vw; image-rendering: pixelated; border: 1px solid #888; }}
 def check_command(scenes, golden, tolerance, max_fraction, frame_range, report, junit,
                   update, sets, workers, scheduler, threads, quiet):
     """Render SCENE... and compare each with GOLDEN/<scene>.png: exit 0 when all agree."""
-    from renderer import images, scene as scene_mod
+    from renderer import scene as scene_mod
     from renderer.errors import OutputError
 
     from .batch import Interrupted, parse_frames

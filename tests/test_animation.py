@@ -3,12 +3,11 @@ import math
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from PIL import Image
 
 import renderer
+from conftest import invoke
 from renderer import animation, images
-from renderer.cli.main import main
 from renderer.errors import SceneError
 from renderer.scene import load_scene
 
@@ -26,10 +25,6 @@ animation:
     objects[0].transform.rotate: {0: [0, 0, 0], 8: [0, 80, 20]}
     camera.fov: {2: 40, 6: 60}
 """
-
-
-def run(*args):
-    return CliRunner().invoke(main, [str(a) for a in args])
 
 
 @pytest.fixture
@@ -107,7 +102,7 @@ def test_bad_keys_are_one_line_errors_naming_the_key(tmp_path, keys, message):
 def test_frame_templates_and_ranges(spin, tmp_path):
     out = tmp_path / "out"
     out.mkdir()
-    result = run("render", spin, "-o", out / "f_{frame:04d}.png")
+    result = invoke("render", spin, "-o", out / "f_{frame:04d}.png")
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == [f"f_{k:04d}.png" for k in range(10)]
     scene = load_scene(spin)
@@ -115,19 +110,19 @@ def test_frame_templates_and_ranges(spin, tmp_path):
                           renderer.render(animation.scene_at(scene, 3)))
     part = tmp_path / "part"
     part.mkdir()
-    assert run("render", spin, "-o", part / "{scene}_{frame}.png", "--frames", "2:9:3"
+    assert invoke("render", spin, "-o", part / "{scene}_{frame}.png", "--frames", "2:9:3"
                ).exit_code == 0
     assert sorted(p.name for p in part.iterdir()) == ["spin_2.png", "spin_5.png", "spin_8.png"]
 
 
 def test_an_animation_without_frame_in_the_name_is_an_error(spin, tmp_path):
-    result = run("render", spin, "-o", tmp_path / "one.png")
+    result = invoke("render", spin, "-o", tmp_path / "one.png")
     assert result.exit_code == 2 and "would both be written to" in result.output
     assert not (tmp_path / "one.png").exists()
 
 
 def test_a_gif_holds_every_frame(spin, tmp_path):
-    assert run("render", spin, "-o", tmp_path / "spin.gif").exit_code == 0
+    assert invoke("render", spin, "-o", tmp_path / "spin.gif").exit_code == 0
     with Image.open(tmp_path / "spin.gif") as gif:
         assert gif.n_frames == 10
         assert gif.info["duration"] == 200            # 5 fps
@@ -140,7 +135,7 @@ def test_a_gif_holds_every_frame(spin, tmp_path):
 def test_an_mp4_through_ffmpeg(spin, tmp_path):
     import imageio.v3 as iio
 
-    assert run("render", spin, "-o", tmp_path / "spin.mp4", "--set", "image.width=64",
+    assert invoke("render", spin, "-o", tmp_path / "spin.mp4", "--set", "image.width=64",
                "--set", "image.height=48").exit_code == 0
     video = iio.imread(tmp_path / "spin.mp4", plugin="FFMPEG")
     assert video.shape == (10, 48, 64, 3)
@@ -154,6 +149,6 @@ def test_an_mp4_through_ffmpeg(spin, tmp_path):
 def test_a_scene_without_animation_is_frame_zero(tmp_path):
     path = tmp_path / "still.yaml"
     path.write_text(SPIN.split("animation:")[0])
-    result = run("render", path, "-o", tmp_path / "s_{frame}.png", "--frames", "0:5")
+    result = invoke("render", path, "-o", tmp_path / "s_{frame}.png", "--frames", "0:5")
     assert result.exit_code == 0, result.output
     assert [p.name for p in tmp_path.glob("*.png")] == ["s_0.png"]

@@ -12,18 +12,15 @@ import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 import renderer
+from conftest import ROOT, invoke
 from renderer import batch, images, textures
-from renderer.cli.main import main
 from renderer.scene import load_scene
 
-ROOT = Path(__file__).resolve().parents[1]
 
 BALL = """\
 image: {width: 48, height: 32}
@@ -59,10 +56,6 @@ def textured(tmp_path):
     return path
 
 
-def run(*args):
-    return CliRunner().invoke(main, [str(a) for a in args])
-
-
 def expected(path):
     return renderer.render(load_scene(path))
 
@@ -74,7 +67,7 @@ def test_several_scenes_in_one_command_match_single_renders(tmp_path):
     paths = scenes(tmp_path)
     out = tmp_path / "out"
     out.mkdir()
-    result = run("render", *paths, "-o", out / "{scene}.png", "--quiet")
+    result = invoke("render", *paths, "-o", out / "{scene}.png", "--quiet")
     assert result.exit_code == 0, result.output
     for path in paths:
         assert np.array_equal(images.read_image(out / f"{path.stem}.png"), expected(path))
@@ -84,7 +77,7 @@ def test_a_folder_output_names_each_image_by_its_scene(tmp_path):
     paths = scenes(tmp_path, 2)
     out = tmp_path / "out"
     out.mkdir()
-    result = run("render", *paths, "-o", f"{out}/")
+    result = invoke("render", *paths, "-o", f"{out}/")
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == ["ball0.png", "ball1.png"]
     assert "rendered 2 of 2 images" in result.output
@@ -92,14 +85,14 @@ def test_a_folder_output_names_each_image_by_its_scene(tmp_path):
 
 def test_two_images_on_one_file_is_an_error_before_rendering(tmp_path):
     paths = scenes(tmp_path, 2)
-    result = run("render", *paths, "-o", tmp_path / "same.png")
+    result = invoke("render", *paths, "-o", tmp_path / "same.png")
     assert result.exit_code == 2
     assert "would both be written to" in result.output and "{scene}" in result.output
     assert not (tmp_path / "same.png").exists()
 
 
 def test_an_unknown_template_field_is_an_error(tmp_path):
-    result = run("render", *scenes(tmp_path, 2), "-o", tmp_path / "{name}.png")
+    result = invoke("render", *scenes(tmp_path, 2), "-o", tmp_path / "{name}.png")
     assert result.exit_code == 2 and "unknown field {name}" in result.output
 
 
@@ -115,12 +108,12 @@ def test_resume_renders_only_what_is_missing_or_unreadable(tmp_path):
     paths = scenes(tmp_path)
     out = tmp_path / "out"
     out.mkdir()
-    assert run("render", *paths, "-o", out / "{scene}.png").exit_code == 0
+    assert invoke("render", *paths, "-o", out / "{scene}.png").exit_code == 0
     (out / "ball0.png").unlink()
     (out / "ball1.png").write_bytes(b"not a png")
     kept = (out / "ball2.png").stat().st_mtime_ns
     time.sleep(0.01)
-    result = run("render", *paths, "-o", out / "{scene}.png", "--resume")
+    result = invoke("render", *paths, "-o", out / "{scene}.png", "--resume")
     assert result.exit_code == 0, result.output
     assert "rendered 2 of 2 images" in result.output and "1 already there" in result.output
     assert (out / "ball2.png").stat().st_mtime_ns == kept
@@ -165,7 +158,7 @@ def test_local_cluster_images_are_bit_identical(tmp_path):
     paths = scenes(tmp_path) + [textured(tmp_path)]
     out = tmp_path / "out"
     out.mkdir()
-    result = run("render", *paths, "-o", out / "{scene}.png", "--workers", "2")
+    result = invoke("render", *paths, "-o", out / "{scene}.png", "--workers", "2")
     assert result.exit_code == 0, result.output
     assert "2 Dask workers at tcp://127.0.0.1:" in result.output
     for path in paths:
@@ -259,7 +252,7 @@ def test_scheduler_and_workers_images_are_bit_identical(tmp_path, dask_cluster):
     paths = scenes(tmp_path, 3) + [textured(tmp_path)]
     out = tmp_path / "out"
     out.mkdir()
-    result = run("render", *paths, "-o", out / "{scene}.png", "--scheduler", dask_cluster)
+    result = invoke("render", *paths, "-o", out / "{scene}.png", "--scheduler", dask_cluster)
     assert result.exit_code == 0, result.output
     assert f"2 Dask workers at {dask_cluster}" in result.output
     for path in paths:

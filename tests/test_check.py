@@ -2,11 +2,10 @@
 from xml.etree import ElementTree
 
 import numpy as np
-from click.testing import CliRunner
 
 import renderer
+from conftest import invoke
 from renderer import images
-from renderer.cli.main import main
 from renderer.scene import load_scene
 
 BALL = """\
@@ -16,10 +15,6 @@ objects:
   - primitive: {type: sphere, radius: %s}
     material: {shading: gouraud, diffuse: [0.2, 0.6, 0.9]}
 """
-
-
-def run(*args):
-    return CliRunner().invoke(main, [str(a) for a in args])
 
 
 def setup(tmp_path):
@@ -40,7 +35,7 @@ def setup(tmp_path):
 
 def test_one_line_per_image_and_exit_status(tmp_path):
     paths, golden = setup(tmp_path)
-    result = run("check", *paths, "--golden", golden)
+    result = invoke("check", *paths, "--golden", golden)
     assert result.exit_code == 1, result.output
     lines = result.output.strip().splitlines()
     assert lines[0].startswith("OK       same:")
@@ -48,20 +43,20 @@ def test_one_line_per_image_and_exit_status(tmp_path):
     assert lines[2].startswith("MISSING  new: no golden image")
     assert lines[3].startswith("1 of 3 images agree")
     # The one that agrees alone: exit 0.
-    assert run("check", paths[0], "--golden", golden).exit_code == 0
+    assert invoke("check", paths[0], "--golden", golden).exit_code == 0
 
 
 def test_tolerance_and_max_fraction_are_diffs(tmp_path):
     paths, golden = setup(tmp_path)
     # 12 of 1200 pixels differ: 1% of the image.
-    assert run("check", paths[1], "--golden", golden, "--max-fraction", "0.009").exit_code == 1
-    assert run("check", paths[1], "--golden", golden, "--max-fraction", "0.01").exit_code == 0
-    assert run("check", paths[1], "--golden", golden, "--tolerance", "255").exit_code == 0
+    assert invoke("check", paths[1], "--golden", golden, "--max-fraction", "0.009").exit_code == 1
+    assert invoke("check", paths[1], "--golden", golden, "--max-fraction", "0.01").exit_code == 0
+    assert invoke("check", paths[1], "--golden", golden, "--tolerance", "255").exit_code == 0
 
 
 def test_junit_report(tmp_path):
     paths, golden = setup(tmp_path)
-    run("check", *paths, "--golden", golden, "--junit", tmp_path / "report.xml")
+    invoke("check", *paths, "--golden", golden, "--junit", tmp_path / "report.xml")
     suite = ElementTree.parse(tmp_path / "report.xml").getroot()
     assert suite.tag == "testsuite"
     assert (suite.get("tests"), suite.get("failures"), suite.get("errors")) == ("3", "2", "0")
@@ -74,7 +69,7 @@ def test_junit_report(tmp_path):
 def test_html_report_shows_expected_actual_and_difference(tmp_path):
     paths, golden = setup(tmp_path)
     report = tmp_path / "report"
-    result = run("check", *paths, "--golden", golden, "--report", report)
+    result = invoke("check", *paths, "--golden", golden, "--report", report)
     assert result.exit_code == 1
     page = (report / "index.html").read_text()
     assert "1 of 3 agree" in page
@@ -92,10 +87,10 @@ def test_html_report_shows_expected_actual_and_difference(tmp_path):
 
 def test_update_writes_missing_and_differing_goldens(tmp_path):
     paths, golden = setup(tmp_path)
-    result = run("check", *paths, "--golden", golden, "--update")
+    result = invoke("check", *paths, "--golden", golden, "--update")
     assert result.exit_code == 0, result.output
     assert "UPDATED  moved" in result.output and "UPDATED  new" in result.output
-    assert run("check", *paths, "--golden", golden).exit_code == 0
+    assert invoke("check", *paths, "--golden", golden).exit_code == 0
     for path in paths:
         assert np.array_equal(images.read_image(golden / f"{path.stem}.png"),
                               renderer.render(load_scene(path)))
@@ -103,18 +98,18 @@ def test_update_writes_missing_and_differing_goldens(tmp_path):
 
 def test_bad_input_is_exit_2(tmp_path):
     paths, golden = setup(tmp_path)
-    result = run("check", *paths, "--golden", tmp_path / "absent")
+    result = invoke("check", *paths, "--golden", tmp_path / "absent")
     assert result.exit_code == 2 and "no such folder of golden images" in result.output
     bad = tmp_path / "bad.yaml"
     bad.write_text("objects: [{primitive: {type: sphere}, materal: {}}]\n")
-    result = run("check", bad, "--golden", golden)
+    result = invoke("check", bad, "--golden", golden)
     assert result.exit_code == 2 and "materal" in result.output
 
 
 def test_check_on_workers_agrees_with_one_process(tmp_path):
     paths, golden = setup(tmp_path)
-    local = run("check", *paths, "--golden", golden)
-    dask = run("check", *paths, "--golden", golden, "--workers", "2")
+    local = invoke("check", *paths, "--golden", golden)
+    dask = invoke("check", *paths, "--golden", golden, "--workers", "2")
     assert dask.exit_code == local.exit_code == 1
     strip = lambda out: [l.split("(")[0] for l in out.strip().splitlines()]  # noqa: E731
     assert strip(dask.output) == strip(local.output)

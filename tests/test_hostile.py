@@ -210,14 +210,12 @@ def test_colours_whose_products_overflow_are_refused(tmp_path, node, where):
 def test_huge_but_finite_geometry_renders_right(size):
     """A triangle far larger than the view covers all of it: the guard-band clip puts new
     vertices exactly on its planes (at 1e18 their rounding once lost half the view)."""
-    import numpy as np
+    import tempfile
 
     import renderer
     from renderer.scene import scene_from_dict
 
     obj = f"v {-size!r} {-size!r} 0\nv {size!r} {-size!r} 0\nv 0 {size!r} 0\nf 1 2 3\n"
-    import tempfile
-
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "tri.obj").write_text(obj)
         scene = scene_from_dict({

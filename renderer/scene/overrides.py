@@ -10,7 +10,7 @@ from __future__ import annotations
 
 
 from ..errors import SceneError
-from .checks import _item, _join, _label, _one_line, _show
+from .checks import _item, _join, _label, _show
 
 OVERRIDE_SOURCE = "--set"
 
