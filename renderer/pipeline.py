@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import (geometry, lightmaps, precompile, procedural, shading, tangents, textures,
+from . import (geometry, kinds, lightmaps, precompile, procedural, shading, tangents, textures,
                transforms, variants, workspace)
 from .raster import bands, resolve, scanline
 
@@ -139,20 +139,24 @@ def _load(spec, wrap=None):
 def _texture_pack(scene, table, view_rot, ambient, dirlights):
     """Load (or compute) every texture the scene's materials use and pack them.
 
-    Fills the map columns of the material ``table``: an index into the TexturePack for
-    an image (phong maps are computed here from the material and the scene's lights), or
-    -2 - row for a procedural texture, a row of the returned procedural table; and every
+    Fills the map columns of the material ``table``: each map's kind (renderer/kinds.py)
+    and index, an image of the TexturePack (phong maps are computed here from the
+    material and the scene's lights) or a row of the returned procedural table; and every
     row's normal matrix (object-space normal maps, procedural bump maps). Returns the
     TexturePack and the (P, procedural.PARAMS_SIZE) float64 procedural table.
     """
     found, rows = [], []
 
-    def add(spec, wrap=None):
+    def put(row, column, spec, wrap=None):
+        """Map ``column`` of material ``row`` (and its kind column) refers to ``spec``."""
         if variants.is_procedural(spec):
             rows.append(procedural.pack(spec.name, spec.params))
-            return float(-2 - (len(rows) - 1))
-        found.append(spec if isinstance(spec, textures.Texture) else _load(spec, wrap))
-        return float(len(found) - 1)
+            kind, index = kinds.TEX_PROCEDURAL, len(rows) - 1
+        else:
+            found.append(spec if isinstance(spec, textures.Texture) else _load(spec, wrap))
+            kind, index = kinds.TEX_IMAGE, len(found) - 1
+        row[shading.MAT_MAP_KIND[column]] = kind
+        row[column] = index
 
     for obj, row in zip(scene.objects, table):
         m = obj.material
@@ -161,28 +165,28 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
         nmat = transforms.normal_matrix(model) * (-1.0 if obj.inside_out else 1.0)
         row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = nmat.ravel()
         if getattr(m, "texture", None) is not None:
-            row[shading.MAT_TEXTURE] = add(m.texture)
+            put(row, shading.MAT_TEXTURE, m.texture)
         if getattr(m, "specular_map", None) is not None:
-            row[shading.MAT_SPECULAR_MAP] = add(m.specular_map)
+            put(row, shading.MAT_SPECULAR_MAP, m.specular_map)
         normal_map = getattr(m, "normal_map", None)
         if normal_map is not None:
-            row[shading.MAT_NORMAL_MAP] = add(normal_map.texture)
+            put(row, shading.MAT_NORMAL_MAP, normal_map.texture)
             if normal_map.space == "object":
                 row[shading.MAT_NORMAL_SPACE] = shading.NORMAL_OBJECT
         bump_map = getattr(m, "bump_map", None)
         if bump_map is not None:
-            row[shading.MAT_BUMP_MAP] = add(bump_map.texture)
+            put(row, shading.MAT_BUMP_MAP, bump_map.texture)
             row[shading.MAT_BUMP_STRENGTH] = bump_map.strength
         mode = int(row[shading.MAT_MODE])
         if mode == shading.PHONG_MAP:
             size = getattr(m, "phong_map_size", 256)
             d, s = lightmaps.phong_map(row, view_rot, ambient, dirlights, size)
-            row[shading.MAT_LIGHT_MAP] = add(textures.make_texture(d, "bilinear", "clamp",
-                                                                   name="phong map D"))
-            row[shading.MAT_LIGHT_MAP_S] = add(textures.make_texture(s, "bilinear", "clamp",
-                                                                     name="phong map S"))
+            put(row, shading.MAT_LIGHT_MAP,
+                textures.make_texture(d, "bilinear", "clamp", name="phong map D"))
+            put(row, shading.MAT_LIGHT_MAP_S,
+                textures.make_texture(s, "bilinear", "clamp", name="phong map S"))
         elif mode == shading.MATCAP:
-            row[shading.MAT_LIGHT_MAP] = add(m.matcap, wrap="clamp")
+            put(row, shading.MAT_LIGHT_MAP, m.matcap, wrap="clamp")
     table_rows = (np.array(rows, dtype=np.float64) if rows
                   else np.zeros((0, procedural.PARAMS_SIZE)))
     return textures.pack(found), table_rows

@@ -20,6 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .kinds import TEX_NONE
 from .tolerances import LIGHT_AT_SURFACE, MIN_NORMAL_LENGTH
 from .transforms import unit
 
@@ -29,7 +30,9 @@ UNLIT, FLAT, GOURAUD, PHONG, PHONG_MAP, MATCAP = 0, 1, 2, 3, 4, 5
 SHADING_MODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG,
                  "phong_map": PHONG_MAP, "matcap": MATCAP}
 
-# Material row layout. Texture columns hold an index into the scene's TexturePack, or -1.
+# Material row layout. A map is two columns: its kind (renderer/kinds.py TEX_NONE,
+# TEX_IMAGE or TEX_PROCEDURAL, in the *_KIND column) and its index (an image of the
+# scene's TexturePack, or a row of its procedural table; -1 with TEX_NONE).
 MAT_MODE = 0
 MAT_DIFFUSE = 1      # 3 columns
 MAT_AMBIENT = 4      # 3 columns
@@ -42,20 +45,32 @@ MAT_NORMAL_SPACE = 14  # 0 tangent, 1 object
 MAT_BUMP_MAP = 15
 MAT_BUMP_STRENGTH = 16
 MAT_LIGHT_MAP = 17   # phong_map: the diffuse-plus-ambient map; matcap: the image
-MAT_LIGHT_MAP_S = 18  # phong_map: the specular map (-1 for matcap)
+MAT_LIGHT_MAP_S = 18  # phong_map: the specular map (none for matcap)
 MAT_NORMAL_MATRIX = 19  # 9 columns, row-major: object-space normal maps to world space
-MAT_SIZE = 28
+MAT_TEXTURE_KIND = 28
+MAT_SPECULAR_MAP_KIND = 29
+MAT_NORMAL_MAP_KIND = 30
+MAT_BUMP_MAP_KIND = 31
+MAT_LIGHT_MAP_KIND = 32
+MAT_LIGHT_MAP_S_KIND = 33
+MAT_SIZE = 34
+#: The kind column of each map's index column.
+MAT_MAP_KIND = {MAT_TEXTURE: MAT_TEXTURE_KIND, MAT_SPECULAR_MAP: MAT_SPECULAR_MAP_KIND,
+                MAT_NORMAL_MAP: MAT_NORMAL_MAP_KIND, MAT_BUMP_MAP: MAT_BUMP_MAP_KIND,
+                MAT_LIGHT_MAP: MAT_LIGHT_MAP_KIND, MAT_LIGHT_MAP_S: MAT_LIGHT_MAP_S_KIND}
 NORMAL_TANGENT, NORMAL_OBJECT = 0, 1
 
 
 def material_table(materials):
     """Pack scene ``Material`` objects into a (M, MAT_SIZE) float64 table.
 
-    Texture columns are left at -1 and the normal matrix at identity: the pipeline fills
-    them once the scene's textures are packed.
+    Every map is left at kind TEX_NONE (index -1) and the normal matrix at identity: the
+    pipeline fills them once the scene's textures are packed.
     """
     table = np.zeros((max(len(materials), 1), MAT_SIZE))
-    table[:, MAT_TEXTURE:MAT_LIGHT_MAP_S + 1] = -1.0
+    for index, kind in MAT_MAP_KIND.items():
+        table[:, index] = -1.0
+        table[:, kind] = TEX_NONE
     table[:, MAT_BUMP_STRENGTH] = 0.0
     table[:, MAT_NORMAL_SPACE] = NORMAL_TANGENT
     table[:, MAT_NORMAL_MATRIX:MAT_NORMAL_MATRIX + 9] = np.identity(3).ravel()

@@ -1,12 +1,21 @@
-"""Per-triangle scanline kernels: edge walking, spans, depth test and shading.
+"""The raster kernel: one triangle at a time, as the classic scanline rasteriser draws it.
 
-One triangle is drawn as the classic scanline rasteriser draws it:
+``raster_kernel(variant)`` builds the band kernel of a scene's Variant. It reads top to
+bottom as the stages of the pipeline, each a small function of its own here:
 
-1. sort its vertices by y (a on top, c at the bottom, b in between);
-2. walk the long edge a-c and the short edges a-b then b-c one scanline at a time, with
-   the per-scanline slopes dx/dy of the left and right edges (dx_L, dx_R);
-3. fill each span between them from left to right, stepping every interpolant by its
-   per-pixel increment d/dx.
+1. **triangle setup** (:func:`sort_by_y`, :func:`plane_gradients`): the vertices sorted
+   by y (a on top, c at the bottom, b in between) and the plane gradients of every
+   interpolant the triangle uses;
+2. **edge walking** (:func:`edge_setup`, :func:`span_ends`): the long edge a-c and the
+   short edges a-b then b-c walked one scanline at a time by their slopes dx/dy, and the
+   ends of each span settled by the exact edge functions;
+3. **span interpolation** (:func:`span_offsets`, :func:`interpolate`): every
+   interpolant at every pixel centre of the span, divided by q = 1/w, with the texture
+   coordinates' derivatives, the unit normal and the unit view vector;
+4. **depth test** (:func:`depth_test`);
+5. **lighting** (:func:`light_pixel`, or shading.light_span a span at a time);
+6. **texel fetch** (:func:`texel_colour`, :func:`specular_scale`, and the level of
+   detail a span at a time, textures.lod_span), and the colour written.
 
 Pixel centres sit at (i + 0.5, j + 0.5). The fill rule is the top-left rule: a scanline
 j is covered when y_top <= j + 0.5 < y_bottom, a pixel when x_L <= i + 0.5 < x_R. The
@@ -23,21 +32,51 @@ per pixel: perspective-correct interpolation (Heckbert and Moreton, "Interpolati
 polygon texture mapping and shading", 1991). With ``perspective_correct: false`` they
 arrive undivided and are used as interpolated (affine).
 
+One index space: a :class:`SpanRows` names the rows of a span. Row r of the interpolant
+arrays (value at a, d/dx, d/dy, value on the scanline) and row r of the span table hold
+the same quantity (depth and q, then the attribute slots of the variant's Layout), and
+the scratch rows of a span (x - x_a, w, the derivatives, the view vector, ...) follow,
+named there too.
+
+One span path: the span stages work on a range [k0, k1) of a span's pixels. A long span
+runs each stage over the whole span, a pass per stage with no branches, which LLVM
+vectorises; a short one (where a pass per stage costs more than it saves) runs the same
+stages a pixel at a time and skips the pixels that fail the depth test. Both give the
+same bits.
+
 The scene's choices (the shading kinds present, perspective or affine, z-buffer or
 painter) are closure constants of the kernel, so each scene gets one compiled with exactly
-the branches it uses (see renderer/variants.py).
+the branches it uses (see renderer/variants.py): a stage the variant does not run is
+never called, so never compiled. Inside a stage, the flags it needs arrive in the
+Variant (a tuple of constants) and fold away once the stage is inlined. The stages take
+their inputs bundled in tuples (built once, at the top of the kernel):
+
+- ``frame``  : (colour, depth, flat depth) the buffers drawn into;
+- ``mesh``   : (screen, sattrs, tris, tri_colour, tri_mat) the triangles;
+- ``camera`` : (eye, view_dir, ortho, view_rot);
+- ``lights`` : (ambient, dirlights, ptlights), see renderer/shading.py;
+- ``pack``   : (texels, levels, tex_table, tex_scales, proc) the scene's TexturePack
+  arrays and procedural table;
+- ``interp`` : (fa, dfdx, dfdy, cur) the interpolant planes of the current triangle.
+
+Maps are named by kind (renderer/kinds.py) in the material table: a kind column and an
+index column per map.
 """
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from .. import procedural, shading, textures
-from ..shading import (GOURAUD, MAT_BUMP_MAP, MAT_BUMP_STRENGTH, MAT_LIGHT_MAP,
-                       MAT_LIGHT_MAP_S, MAT_MODE, MAT_NORMAL_MAP, MAT_NORMAL_MATRIX,
-                       MAT_NORMAL_SPACE, MAT_SPECULAR_MAP, MAT_TEXTURE, MATCAP, NORMAL_TANGENT,
-                       PHONG, PHONG_MAP)
+from ..kinds import TEX_IMAGE, TEX_NONE, TEX_PROCEDURAL
+from ..shading import (GOURAUD, MAT_BUMP_MAP, MAT_BUMP_MAP_KIND, MAT_BUMP_STRENGTH,
+                       MAT_LIGHT_MAP, MAT_LIGHT_MAP_S, MAT_LIGHT_MAP_S_KIND, MAT_MODE,
+                       MAT_NORMAL_MAP, MAT_NORMAL_MAP_KIND, MAT_NORMAL_MATRIX,
+                       MAT_NORMAL_SPACE, MAT_SPECULAR_MAP, MAT_SPECULAR_MAP_KIND,
+                       MAT_TEXTURE, MAT_TEXTURE_KIND, MATCAP, NORMAL_TANGENT, PHONG,
+                       PHONG_MAP)
 from ..tolerances import BAND_ROWS, MIN_NORMAL_LENGTH, MIN_SCREEN_AREA
 from .predicates import edge_sign
 
@@ -45,20 +84,81 @@ from .predicates import edge_sign
 COUNT_FRAGMENTS, COUNT_SHADED = 0, 1
 
 _MAX_INTERP = 32
-#: Spans at least this long are interpolated a pass per interpolant and lit by
-#: shading.light_span (vectorised); shorter ones pixel by pixel. Both give the same bits.
+#: Spans at least this long run each span stage over the whole span (vectorised) and are
+#: lit by shading.light_span; shorter ones run the same stages pixel by pixel. Both give
+#: the same bits.
 _SPAN_VECTOR_MIN = 16
+
+# Triangle kinds: what a triangle's material interpolates.
+KIND_CONST = 0   # one colour per triangle (unlit, flat)
+KIND_VCOLOR = 1  # colours interpolated (gouraud)
+KIND_PIXEL = 2   # shaded per pixel (phong, phong_map, matcap)
+
+#: The first two rows: depth z/w and q = 1/w. The attribute slots follow.
+ROW_Z, ROW_Q, ROW_ATTR = 0, 1, 2
+
+
+class SpanRows(NamedTuple):
+    """The rows of a span, one index space for interpolants and span table (-1: absent).
+
+    Rows z and q are interpolants only (the depth is tested as it is interpolated); the
+    attribute rows are ROW_ATTR + the Layout's slot; the scratch rows follow.
+    """
+
+    z: int
+    q: int
+    col_d: int
+    col_s: int
+    uv: int
+    obj: int
+    normal: int
+    pos: int
+    tangent: int
+    interp: int        # interpolant rows: [0, interp)
+    const_range: tuple   # the interpolant rows of each triangle kind, past z and q
+    vcolor_range: tuple
+    pixel_range: tuple
+    dx: int            # x - x_a of each pixel centre
+    w: int             # 1/q (1 where nothing is divided)
+    duv: int           # 4 rows: du/dx, dv/dx, du/dy, dv/dy
+    view_vec: int      # 3 rows: the unit view vector
+    light: int         # 6 rows: D and S of shading.light_span
+    light_scratch: int  # 4 rows: shading.light_span's scratch
+    lod: int           # 2 rows: textures.lod_span's mip level and blend weight
+    size: int
+
+
+def span_rows(layout):
+    """The SpanRows of a variant's attribute Layout."""
+
+    def row(slot):
+        return ROW_ATTR + slot if slot >= 0 else -1
+
+    def rows(pair):
+        return (ROW_ATTR + pair[0], ROW_ATTR + pair[1])
+
+    at = ROW_ATTR + layout.size
+    scratch = {}
+    for name, height in (("dx", 1), ("w", 1), ("duv", 4), ("view_vec", 3), ("light", 6),
+                         ("light_scratch", 4), ("lod", 2)):
+        scratch[name] = at
+        at += height
+    return SpanRows(z=ROW_Z, q=ROW_Q, col_d=row(layout.col_d), col_s=row(layout.col_s),
+                    uv=row(layout.uv), obj=row(layout.obj), normal=row(layout.normal),
+                    pos=row(layout.pos), tangent=row(layout.tangent),
+                    interp=ROW_ATTR + layout.size, const_range=rows(layout.const_range),
+                    vcolor_range=rows(layout.vcolor_range),
+                    pixel_range=rows(layout.pixel_range), size=at, **scratch)
 
 
 @njit(cache=True)
 def _kind(mode):
-    """0: one colour per triangle (unlit, flat); 1: colours interpolated (gouraud);
-    2: shaded per pixel (phong, phong_map, matcap)."""
+    """The triangle kind (KIND_*) of a shading mode."""
     if mode == GOURAUD:
-        return 1
+        return KIND_VCOLOR
     if mode == PHONG or mode == PHONG_MAP or mode == MATCAP:
-        return 2
-    return 0
+        return KIND_PIXEL
+    return KIND_CONST
 
 
 @njit(cache=True)
@@ -96,8 +196,7 @@ def clear_band(b, colour, depth, background, zbuffer):
 
 @njit(cache=True)
 def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dvdy, ox, oy,
-                   oz, texels, levels, tex_table, tex_scales, proc, normal_map, bump_map,
-                   tangent):
+                   oz, pack, normal_map, bump_map, tangent):
     """The shading normal after a material's normal map or bump map (if it has one).
 
     n : unit interpolated normal;  t, hand : the interpolated tangent and handedness
@@ -105,15 +204,16 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
     m = 2 texel - 1 and B = handedness * N x T, T made orthogonal to N (Gram-Schmidt). Object space:
     n' = (normal matrix) m. Bump map: n' = N - strength (dh/du T + dh/dv B), h the map's
     luminance (Blinn, "Simulation of wrinkled surfaces", 1978). A procedural bump map
-    (index -2 - row) is a height field over object space: its gradient g goes to world
-    space by the normal matrix and n' = N - strength (g - (g.N) N), its surface part.
+    is a height field over object space: its gradient g goes to world space by the
+    normal matrix and n' = N - strength (g - (g.N) N), its surface part.
     """
-    nm = int(mat[MAT_NORMAL_MAP]) if normal_map else -1
-    bm = int(mat[MAT_BUMP_MAP]) if bump_map else -1
-    if nm == -1 and bm == -1:
+    texels, levels, tex_table, tex_scales, proc = pack
+    nm = int(mat[MAT_NORMAL_MAP_KIND]) if normal_map else TEX_NONE
+    bm = int(mat[MAT_BUMP_MAP_KIND]) if bump_map else TEX_NONE
+    if nm == TEX_NONE and bm == TEX_NONE:
         return nx, ny, nz
-    if nm == -1 and bm <= -2:
-        gx, gy, gz = procedural.height_gradient_at(proc, -2 - bm, ox, oy, oz)
+    if nm == TEX_NONE and bm == TEX_PROCEDURAL:
+        gx, gy, gz = procedural.height_gradient_at(proc, int(mat[MAT_BUMP_MAP]), ox, oy, oz)
         o = MAT_NORMAL_MATRIX
         wx = mat[o] * gx + mat[o + 1] * gy + mat[o + 2] * gz
         wy = mat[o + 3] * gx + mat[o + 4] * gy + mat[o + 5] * gz
@@ -130,9 +230,9 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
         bx = sign * (ny * tz - nz * ty)
         by = sign * (nz * tx - nx * tz)
         bz = sign * (nx * ty - ny * tx)
-    if nm >= 0:
-        r, g, b = textures.sample(texels, levels, tex_table, tex_scales, nm, u, v, dudx,
-                                  dvdx, dudy, dvdy)
+    if nm == TEX_IMAGE:
+        r, g, b = textures.sample(texels, levels, tex_table, tex_scales,
+                                  int(mat[MAT_NORMAL_MAP]), u, v, dudx, dvdx, dudy, dvdy)
         mx, my, mz = 2.0 * r - 1.0, 2.0 * g - 1.0, 2.0 * b - 1.0
         if int(mat[MAT_NORMAL_SPACE]) == NORMAL_TANGENT:
             return shading.normalize3(tx * mx + bx * my + nx * mz,
@@ -142,7 +242,8 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
         return shading.normalize3(mat[o] * mx + mat[o + 1] * my + mat[o + 2] * mz,
                                   mat[o + 3] * mx + mat[o + 4] * my + mat[o + 5] * mz,
                                   mat[o + 6] * mx + mat[o + 7] * my + mat[o + 8] * mz)
-    hu, hv = textures.sample_height_gradient(texels, levels, tex_table, tex_scales, bm, u, v)
+    hu, hv = textures.sample_height_gradient(texels, levels, tex_table, tex_scales,
+                                             int(mat[MAT_BUMP_MAP]), u, v)
     k = mat[MAT_BUMP_STRENGTH]
     return shading.normalize3(nx - k * (hu * tx + hv * bx), ny - k * (hu * ty + hv * by),
                               nz - k * (hu * tz + hv * bz))
@@ -183,7 +284,7 @@ def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales)
     db = (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
           + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2])
     sr = sg = sb = 0.0
-    if sid >= 0:
+    if int(mat[MAT_LIGHT_MAP_S_KIND]) == TEX_IMAGE:
         base = levels[tex_table[sid, textures.TEX_FIRST_LEVEL], textures.LEVEL_OFFSET]
         sr = (w00 * texels[base + k00, 0] + w10 * texels[base + k10, 0]
               + w01 * texels[base + k01, 0] + w11 * texels[base + k11, 0])
@@ -194,48 +295,362 @@ def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales)
     return dr, dg, db, sr, sg, sb
 
 
+# ------------------------------------------------------------------ triangle setup
+
+
+@njit(cache=True, forceinline=True)
+def sort_by_y(screen, ia, ib, ic):
+    """The vertex indices sorted by y: a on top, c at the bottom."""
+    if screen[ib, 1] < screen[ia, 1]:
+        ia, ib = ib, ia
+    if screen[ic, 1] < screen[ib, 1]:
+        ib, ic = ic, ib
+        if screen[ib, 1] < screen[ia, 1]:
+            ia, ib = ib, ia
+    return ia, ib, ic
+
+
+@njit(cache=True, forceinline=True)
+def material_setup(mat, tex_table, V):
+    """What a triangle's material runs: (mode, triangle kind, the kind and index of its
+    colour texture and of its specular map, whether its colour texture is a trilinear
+    image (whose level of detail long spans take a span at a time), whether a normal or
+    bump map changes its normal per pixel)."""
+    mode = int(mat[MAT_MODE])
+    kind = _kind(mode)
+    tex_kind = int(mat[MAT_TEXTURE_KIND]) if V.textured else TEX_NONE
+    tex_id = int(mat[MAT_TEXTURE]) if V.textured else -1
+    lod_span = (V.need_lod and tex_kind == TEX_IMAGE
+                and tex_table[tex_id, textures.TEX_FILTER] == textures.FILTER_TRILINEAR)
+    spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if V.has_specular_map else TEX_NONE
+    spec_id = int(mat[MAT_SPECULAR_MAP]) if V.has_specular_map else -1
+    bumpy = ((V.has_normal_map and int(mat[MAT_NORMAL_MAP_KIND]) != TEX_NONE)
+             or (V.has_bump_map and int(mat[MAT_BUMP_MAP_KIND]) != TEX_NONE))
+    return mode, kind, tex_kind, tex_id, spec_kind, spec_id, lod_span, bumpy
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def plane_gradients(interp, screen, sattrs, ia, ib, ic, area2, lo, hi):
+    """Triangle setup: the value at vertex a and the gradients d/dx, d/dy of depth, q and
+    the interpolant rows [lo, hi), into ``interp``."""
+    fa, dfdx, dfdy, _ = interp
+    ax, ay = screen[ia, 0], screen[ia, 1]
+    inv = 1.0 / area2
+    e1x, e1y = screen[ib, 0] - ax, screen[ib, 1] - ay
+    e2x, e2y = screen[ic, 0] - ax, screen[ic, 1] - ay
+    for r in range(hi):
+        if ROW_ATTR <= r < lo:
+            continue
+        if r == ROW_Z:
+            va, vb, vc = screen[ia, 2], screen[ib, 2], screen[ic, 2]
+        elif r == ROW_Q:
+            va, vb, vc = screen[ia, 3], screen[ib, 3], screen[ic, 3]
+        else:
+            a = r - ROW_ATTR
+            va, vb, vc = sattrs[ia, a], sattrs[ib, a], sattrs[ic, a]
+        fa[r] = va
+        dfdx[r] = ((vb - va) * e2y - (vc - va) * e1y) * inv
+        dfdy[r] = ((vc - va) * e1x - (vb - va) * e2x) * inv
+
+
+# ------------------------------------------------------------------ edge walking
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def edge_setup(ax, ay, bx, by, cx, cy, j_first, j_end):
+    """The edges: the long one a-c, the short ones a-b (upper) and b-c (lower), each
+    started at its first scanline in rows [j_first, j_end), to be stepped by dx/dy.
+    Returns (s_ac, x_ac, j_mid, s_ab, x_ab, s_bc, x_bc): the slopes and first x, and the
+    first row below b."""
+    s_ac = (cx - ax) / (cy - ay)
+    x_ac = ax + (j_first + 0.5 - ay) * s_ac
+    j_mid = first_centre_at_or_after(by)
+    s_ab = 0.0
+    x_ab = 0.0
+    if j_first < j_mid:
+        s_ab = (bx - ax) / (by - ay)
+        x_ab = ax + (j_first + 0.5 - ay) * s_ab
+    s_bc = 0.0
+    x_bc = 0.0
+    j_low = max(j_mid, j_first)
+    if j_low < j_end:
+        s_bc = (cx - bx) / (cy - by)
+        x_bc = bx + (j_low + 0.5 - by) * s_bc
+    return s_ac, x_ac, j_mid, s_ab, x_ab, s_bc, x_bc
+
+
+@njit(cache=True, forceinline=True)
+def span_ends(xl, xr, lpx, lpy, lqx, lqy, rpx, rpy, rqx, rqy, yc, ax, width):
+    """[i_first, i_end): the pixels of row centre ``yc`` between the left edge lp-lq
+    (walked x ``xl``) and the right edge rp-rq (``xr``).
+
+    The walked x is within rounding of the edge; the exact signs of the edge functions
+    settle the end pixels: a centre on a left edge is in (sign >= 0), one on a right edge
+    is out (sign < 0 is in). Both are monotonic in x along the row, so the steps end; the
+    estimates are clamped to the image first (the scissor).
+    """
+    if xl != xl:  # NaN from a slope of a near-horizontal needle: the
+        xl = ax   # edge functions below find the true end either way
+    if xr != xr:
+        xr = ax
+    i_first = min(max(first_centre_at_or_after(max(xl, -1.0)), 0), width)
+    while i_first > 0 and edge_sign(lpx, lpy, lqx, lqy, i_first - 0.5, yc) >= 0:
+        i_first -= 1
+    while i_first < width and edge_sign(lpx, lpy, lqx, lqy, i_first + 0.5, yc) < 0:
+        i_first += 1
+    i_end = min(max(first_centre_at_or_after(min(xr, width + 1.0)), 0), width)
+    while i_end > i_first and edge_sign(rpx, rpy, rqx, rqy, i_end - 0.5, yc) >= 0:
+        i_end -= 1
+    while i_end < width and edge_sign(rpx, rpy, rqx, rqy, i_end + 0.5, yc) < 0:
+        i_end += 1
+    return i_first, i_end
+
+
+# ------------------------------------------------------------------ span stages
+# Each works on the pixels [k0, k1) of the span (see the module docstring: a long span
+# runs it once over the whole span, a short one pixel by pixel). Written with no
+# branches in the pixel loops, so that LLVM vectorises them.
+
+
+@njit(cache=True, forceinline=True)
+def span_offsets(span, R, i_first, ax, k0, k1):
+    """x - x_a at each pixel centre, into row R.dx."""
+    for k in range(k0, k1):
+        span[R.dx, k] = (i_first + k) + 0.5 - ax
+
+
+@njit(cache=True, forceinline=True)
+def depth_test(span, R, dflat, d0, z0, dz, vis, k0, k1):
+    """Depth test: the depth z0 + dz (x - x_a) against the z-buffer (flat, from index
+    ``d0``), kept where nearer; ``vis`` says where."""
+    for k in range(k0, k1):
+        z = z0 + dz * span[R.dx, k]
+        old = dflat[d0 + k]
+        ok = not z >= old
+        vis[k] = ok
+        dflat[d0 + k] = z if ok else old
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def interpolate(span, R, interp, lo, hi, need_w, has_uv, lit, view, camera, V, k0, k1):
+    """Span interpolation: every interpolant row [lo, hi) as the plane cur + df/dx
+    (x - x_a), divided by q; w into row R.w; the texture coordinates' derivatives (when
+    ``has_uv`` and the level of detail needs them); the normal made unit (``lit``); the
+    unit view vector (``view``)."""
+    _, dfdx, dfdy, cur = interp
+    if need_w:
+        qrow = cur[R.q]
+        dq = dfdx[R.q]
+        for k in range(k0, k1):
+            span[R.w, k] = 1.0 / (qrow + dq * span[R.dx, k])
+    else:
+        for k in range(k0, k1):
+            span[R.w, k] = 1.0
+    for r in range(lo, hi):
+        arow = cur[r]
+        da = dfdx[r]
+        for k in range(k0, k1):
+            span[r, k] = (arow + da * span[R.dx, k]) * span[R.w, k]
+    if has_uv and V.need_lod:
+        # u = U / q with U = u q and q screen-linear, so by the quotient rule
+        # du/dx = (dU/dx - u dq/dx) / q, exactly.
+        iu = R.uv
+        if V.perspective_correct:
+            dux, dvx = dfdx[iu], dfdx[iu + 1]
+            duy, dvy = dfdy[iu], dfdy[iu + 1]
+            dqx, dqy = dfdx[R.q], dfdy[R.q]
+            for k in range(k0, k1):
+                w = span[R.w, k]
+                u = span[iu, k]
+                v = span[iu + 1, k]
+                span[R.duv, k] = (dux - u * dqx) * w
+                span[R.duv + 1, k] = (dvx - v * dqx) * w
+                span[R.duv + 2, k] = (duy - u * dqy) * w
+                span[R.duv + 3, k] = (dvy - v * dqy) * w
+        else:
+            for k in range(k0, k1):
+                span[R.duv, k] = dfdx[iu]
+                span[R.duv + 1, k] = dfdx[iu + 1]
+                span[R.duv + 2, k] = dfdy[iu]
+                span[R.duv + 3, k] = dfdy[iu + 1]
+    if lit:
+        rn = R.normal
+        for k in range(k0, k1):  # shading.normalize3, without its branch
+            x = span[rn, k]
+            y = span[rn + 1, k]
+            z = span[rn + 2, k]
+            length = math.sqrt(x * x + y * y + z * z)
+            inv = 1.0 / length
+            small = length < MIN_NORMAL_LENGTH
+            span[rn, k] = 0.0 if small else x * inv
+            span[rn + 1, k] = 0.0 if small else y * inv
+            span[rn + 2, k] = 0.0 if small else z * inv
+    if view:
+        eye, view_dir, ortho, _ = camera
+        rv = R.view_vec
+        if ortho:
+            for k in range(k0, k1):
+                span[rv, k] = view_dir[0]
+                span[rv + 1, k] = view_dir[1]
+                span[rv + 2, k] = view_dir[2]
+        else:
+            ex, ey, ez = eye[0], eye[1], eye[2]
+            rp = R.pos
+            for k in range(k0, k1):  # shading.view_vector
+                x = ex
+                y = ey
+                z = ez
+                if V.need_pos:
+                    x = ex - span[rp, k]
+                    y = ey - span[rp + 1, k]
+                    z = ez - span[rp + 2, k]
+                length = math.sqrt(x * x + y * y + z * z)
+                inv = 1.0 / length
+                small = length < MIN_NORMAL_LENGTH
+                span[rv, k] = 0.0 if small else x * inv
+                span[rv + 1, k] = 0.0 if small else y * inv
+                span[rv + 2, k] = 0.0 if small else z * inv
+
+
+# ------------------------------------------------------------------ per pixel
+
+
+@njit(cache=True, forceinline=True)
+def pixel_inputs(span, R, k, has_uv, has_obj, need_lod):
+    """Pixel k's object-space position, texture coordinates and their derivatives
+    (zeros where the triangle has none)."""
+    ox = oy = oz = 0.0
+    if has_obj:
+        ox = span[R.obj, k]
+        oy = span[R.obj + 1, k]
+        oz = span[R.obj + 2, k]
+    u = v = 0.0
+    dudx = dvdx = dudy = dvdy = 0.0
+    if has_uv:
+        u = span[R.uv, k]
+        v = span[R.uv + 1, k]
+        if need_lod:
+            dudx = span[R.duv, k]
+            dvdx = span[R.duv + 1, k]
+            dudy = span[R.duv + 2, k]
+            dvdy = span[R.duv + 3, k]
+    return ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy
+
+
+@njit(cache=True, forceinline=True)
+def light_pixel(span, R, k, kind, mode, span_lit, tri_colour, t, mat, inputs, camera,
+                lights, pack, V, has_s):
+    """Lighting: the light D (to be multiplied by the texture) and S of pixel k: the
+    triangle's colour, its interpolated vertex colours, the span's light_span result, a
+    phong map or matcap lookup, or light_terms at the (mapped) normal."""
+    if kind == KIND_CONST:
+        # float64 (exactly) like every other branch: D + S is summed in float64.
+        return (float(tri_colour[t, 0]), float(tri_colour[t, 1]), float(tri_colour[t, 2]),
+                float(tri_colour[t, 3]), float(tri_colour[t, 4]), float(tri_colour[t, 5]))
+    if V.has_vcolor and kind == KIND_VCOLOR:
+        sr = sg = sb = 0.0
+        if has_s:
+            sr = span[R.col_s, k]
+            sg = span[R.col_s + 1, k]
+            sb = span[R.col_s + 2, k]
+        return span[R.col_d, k], span[R.col_d + 1, k], span[R.col_d + 2, k], sr, sg, sb
+    dr = dg = db = sr = sg = sb = 0.0
+    if V.has_pixel and span_lit:
+        rd = R.light
+        dr, dg, db = span[rd, k], span[rd + 1, k], span[rd + 2, k]
+        sr, sg, sb = span[rd + 3, k], span[rd + 4, k], span[rd + 5, k]
+    elif V.has_pixel:
+        texels, levels, tex_table, tex_scales, _ = pack
+        ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = inputs
+        nx = span[R.normal, k]
+        ny = span[R.normal + 1, k]
+        nz = span[R.normal + 2, k]
+        if V.has_normal_map or V.has_bump_map:
+            tx = ty = tz = hand = 0.0
+            if V.need_tangent:
+                tx = span[R.tangent, k]
+                ty = span[R.tangent + 1, k]
+                tz = span[R.tangent + 2, k]
+                hand = span[R.tangent + 3, k]
+            nx, ny, nz = _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx,
+                                        dvdx, dudy, dvdy, ox, oy, oz, pack,
+                                        V.has_normal_map, V.has_bump_map, V.need_tangent)
+        if V.has_light_map and (mode == PHONG_MAP or mode == MATCAP):
+            dr, dg, db, sr, sg, sb = _light_map(nx, ny, nz, mat, camera[3], texels, levels,
+                                                tex_table, tex_scales)
+        else:
+            ambient, dirlights, ptlights = lights
+            px = py = pz = 0.0
+            if V.need_pos:
+                px = span[R.pos, k]
+                py = span[R.pos + 1, k]
+                pz = span[R.pos + 2, k]
+            dr, dg, db, sr, sg, sb = shading.light_terms(
+                px, py, pz, nx, ny, nz, span[R.view_vec, k], span[R.view_vec + 1, k],
+                span[R.view_vec + 2, k], mat, ambient, dirlights, ptlights)
+    return dr, dg, db, sr, sg, sb
+
+
+@njit(cache=True, forceinline=True)
+def texel_colour(span, R, k, tex_kind, tex_id, level_span, inputs, pack, V):
+    """Texel fetch: the colour texture at pixel k, which multiplies D: an image at the
+    level the span's lod_span found (``level_span``) or at the pixel's own, or a
+    procedural texture at the object-space position."""
+    texels, levels, tex_table, tex_scales, proc = pack
+    ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = inputs
+    if level_span:
+        return textures.sample_level(texels, levels, tex_table, tex_scales, tex_id, u, v,
+                                     int(span[R.lod, k]), span[R.lod + 1, k])
+    if tex_kind == TEX_IMAGE:
+        return textures.sample(texels, levels, tex_table, tex_scales, tex_id, u, v, dudx,
+                               dvdx, dudy, dvdy)
+    if V.procedural:
+        return procedural.evaluate_at(proc, tex_id, ox, oy, oz)
+    return 1.0, 1.0, 1.0
+
+
+@njit(cache=True, forceinline=True)
+def specular_scale(spec_kind, spec_id, inputs, pack, V):
+    """Texel fetch: the specular map at a pixel, which multiplies S."""
+    texels, levels, tex_table, tex_scales, proc = pack
+    ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = inputs
+    if spec_kind == TEX_IMAGE:
+        return textures.sample(texels, levels, tex_table, tex_scales, spec_id, u, v, dudx,
+                               dvdx, dudy, dvdy)
+    if V.procedural:
+        return procedural.evaluate_at(proc, spec_id, ox, oy, oz)
+    return 1.0, 1.0, 1.0
+
+
 @functools.lru_cache(maxsize=None)
 def raster_kernel(variant):
     """The band kernel of one ``Variant``, compiled with its flags as constants.
 
-    The flags and the attribute layout are closure constants: Numba folds them and prunes
-    the branches they switch off, and keys its on-disk cache on their values, so each
-    variant compiles once per machine (renderer/variants.py names the flags). The kernel
-    is one function, the triangle loop included, so that nothing but constants is closed
-    over.
+    The flags and the span rows are closure constants: Numba folds them and prunes the
+    branches they switch off (a stage the variant does not run is never called), and
+    keys its on-disk cache on the kernel's name, which names the variant, so each
+    variant compiles once per machine (renderer/variants.py names the flags). The stages
+    are module functions inlined into it; they get the flags they need as the Variant
+    itself, constant once inlined.
     """
-    lay = variant.layout()
-    HAS_VCOLOR = variant.has_vcolor
+    V = variant
+    R = span_rows(variant.layout())
     HAS_PIXEL = variant.has_pixel
-    NEED_POS = variant.need_pos
     PERSP = variant.perspective_correct
     ZBUF = variant.zbuffer
     TEXTURED = variant.textured
     SPEC_MAP = variant.has_specular_map
     BUMPY = variant.has_normal_map or variant.has_bump_map
-    NORMAL_MAP = variant.has_normal_map
-    BUMP_MAP = variant.has_bump_map
-    TANGENT = variant.need_tangent
     LIGHT_MAP = variant.has_light_map
     NEED_UV = variant.need_uv
     NEED_LOD = variant.need_lod
     PROCEDURAL = variant.procedural
-    O_D, O_S, O_UV, O_N, O_P, O_T = lay.col_d, lay.col_s, lay.uv, lay.normal, lay.pos, lay.tangent
-    O_OBJ = lay.obj
-    HAS_S = lay.col_s >= 0
-    R0_LO, R0_HI = lay.const_range
-    R1_LO, R1_HI = lay.vcolor_range
-    R2_LO, R2_HI = lay.pixel_range
-    # Scratch rows past the attribute slots: x - x_a of the pixel centre, w = 1/q, the
-    # texture-coordinate derivatives, the unit view vector.
-    S_DX = lay.size
-    S_W = S_DX + 1
-    S_DUDX, S_DVDX, S_DUDY, S_DVDY = S_W + 1, S_W + 2, S_W + 3, S_W + 4
-    S_VX, S_VY, S_VZ = S_W + 5, S_W + 6, S_W + 7
-    S_D = S_VZ + 1   # D and S of span lighting (6 rows), then its 4 scratch rows
-    S_T = S_D + 6
-    S_LOD = S_T + 4  # the texture's mip level and blend weight: textures.lod_span
-    S_ROWS = S_LOD + 2
+    R_UV, R_OBJ = R.uv, R.obj
+    HAS_S = R.col_s >= 0
+    R0_LO, R0_HI = R.const_range
+    R1_LO, R1_HI = R.vcolor_range
+    R2_LO, R2_HI = R.pixel_range
+    S_ROWS = R.size
 
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
                      tri_mat, materials, colour, depth, clear, background, eye, view_dir,
@@ -250,27 +665,33 @@ def raster_kernel(variant):
         sattrs     : (N, A) float64 attributes (the variant's Layout) times q
                      (perspective) or as they are (affine)
         tris       : (T, 3) int32;  tri_colour : (T, 6) float32 D and S;  tri_mat : (T,) int32
+        materials  : (M, shading.MAT_SIZE) float64 material rows
         colour     : (H, W, 3) float32, written;  depth : (H, W) float64 (unused without ZBUF)
         clear      : clear each band's rows first (else draw over what the buffers hold)
         background : (3,) float64, the colour the rows are cleared to
         view_rot   : (3, 3) float64 world to view rotation (for phong maps and matcaps)
         texels, levels, tex_table, tex_scales : the scene's TexturePack arrays
-        proc       : (P, procedural.PARAMS_SIZE) float64 procedural texture rows; a map
-                     column of a material holds an image index >= 0, or -2 - row for a
-                     procedural texture, or -1 for none
+        proc       : (P, procedural.PARAMS_SIZE) float64 procedural texture rows (a map of
+                     kind TEX_PROCEDURAL indexes them)
         counts     : (2,) int64 COUNT_* totals, added to
+
+        The signature stays flat (the pipeline, renderer/precompile.py and the tests call
+        it so); the arguments are bundled here, once, into the tuples the stages take.
         """
         height = colour.shape[0]
         width = colour.shape[1]
-        # Interpolant 0 is depth, 1 is q = 1/w, 2 + k is attribute slot k.
-        fa = np.zeros(_MAX_INTERP)
-        dfdx = np.zeros(_MAX_INTERP)
-        dfdy = np.zeros(_MAX_INTERP)
-        cur = np.zeros(_MAX_INTERP)
-        # The scratch rows of one span: attribute slot a in row a, then S_* rows.
+        dflat = depth.reshape(-1)
+        camera = (eye, view_dir, ortho, view_rot)
+        lights = (ambient, dirlights, ptlights)
+        pack = (texels, levels, tex_table, tex_scales, proc)
+        # The interpolants of the current triangle, by SpanRows row: value at vertex a,
+        # d/dx, d/dy, and the value on the current scanline at x_a.
+        interp = (np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP),
+                  np.zeros(_MAX_INTERP))
+        fa, dfdx, dfdy, cur = interp
+        # The rows of one span, named by R (SpanRows).
         span = np.zeros((S_ROWS, width))
         vis = np.ones(width, np.bool_)
-        dflat = depth.reshape(-1)
         fragments = 0
         shaded = 0
         # The material row is re-taken only when the material changes: a row view updates
@@ -283,15 +704,9 @@ def raster_kernel(variant):
             y0 = b * BAND_ROWS
             y1 = min(y0 + BAND_ROWS, height)
             for s in range(band_start[b], band_start[b + 1]):
+                # -------- triangle setup
                 t = band_tris[s]
-                ia, ib, ic = tris[t, 0], tris[t, 1], tris[t, 2]
-                # Sort by y: a on top, c at the bottom.
-                if screen[ib, 1] < screen[ia, 1]:
-                    ia, ib = ib, ia
-                if screen[ic, 1] < screen[ib, 1]:
-                    ib, ic = ic, ib
-                    if screen[ib, 1] < screen[ia, 1]:
-                        ia, ib = ib, ia
+                ia, ib, ic = sort_by_y(screen, tris[t, 0], tris[t, 1], tris[t, 2])
                 ax, ay = screen[ia, 0], screen[ia, 1]
                 bx, by = screen[ib, 0], screen[ib, 1]
                 cx, cy = screen[ic, 0], screen[ic, 1]
@@ -302,63 +717,28 @@ def raster_kernel(variant):
                 j_end = min(first_centre_at_or_after(cy), y1)
                 if j_first >= j_end:
                     continue
-
                 if tri_mat[t] != last_mat:
                     last_mat = tri_mat[t]
                     mat = materials[last_mat]
-                mode = int(mat[MAT_MODE])
-                kind = _kind(mode)
-                if kind == 0:
+                mode, kind, tex_kind, tex_id, spec_kind, spec_id, lod_span, bumpy_mat = (
+                    material_setup(mat, tex_table, V))
+                if kind == KIND_CONST:
                     lo, hi = R0_LO, R0_HI
-                elif kind == 1:
+                elif kind == KIND_VCOLOR:
                     lo, hi = R1_LO, R1_HI
                 else:
                     lo, hi = R2_LO, R2_HI
-                has_uv = NEED_UV and lo <= O_UV < hi
-                has_obj = PROCEDURAL and lo <= O_OBJ < hi
-                tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
-                # A trilinear image texture, whose level of detail long spans take a
-                # span at a time.
-                lod_span = (NEED_LOD and tex_id >= 0 and tex_table[tex_id, textures.TEX_FILTER]
-                            == textures.FILTER_TRILINEAR)
-                spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
-                bumpy_mat = BUMPY and ((NORMAL_MAP and int(mat[MAT_NORMAL_MAP]) != -1)
-                                       or (BUMP_MAP and int(mat[MAT_BUMP_MAP]) != -1))
-                # Triangle setup: the plane gradients of every interpolant it uses.
-                inv = 1.0 / area2
-                e1x, e1y = bx - ax, by - ay
-                e2x, e2y = cx - ax, cy - ay
-                for k in range(2 + hi):
-                    if 2 <= k < 2 + lo:
-                        continue
-                    if k == 0:
-                        va, vb, vc = screen[ia, 2], screen[ib, 2], screen[ic, 2]
-                    elif k == 1:
-                        va, vb, vc = screen[ia, 3], screen[ib, 3], screen[ic, 3]
-                    else:
-                        va, vb, vc = sattrs[ia, k - 2], sattrs[ib, k - 2], sattrs[ic, k - 2]
-                    fa[k] = va
-                    dfdx[k] = ((vb - va) * e2y - (vc - va) * e1y) * inv
-                    dfdy[k] = ((vc - va) * e1x - (vb - va) * e2x) * inv
+                has_uv = NEED_UV and lo <= R_UV < hi
+                has_obj = PROCEDURAL and lo <= R_OBJ < hi
+                need_w = PERSP and (kind != KIND_CONST or has_uv or has_obj)
+                lit = HAS_PIXEL and kind == KIND_PIXEL
+                view = lit and not (LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP))
+                plane_gradients(interp, screen, sattrs, ia, ib, ic, area2, lo, hi)
 
-                # Edges: the long one a-c, the short ones a-b (upper) and b-c (lower),
-                # each started at its first scanline in these rows, then stepped by dx/dy.
+                # -------- edge walking
                 long_left = area2 > 0.0
-                s_ac = e2x / e2y
-                x_ac = ax + (j_first + 0.5 - ay) * s_ac
-                j_mid = first_centre_at_or_after(by)
-                s_ab = 0.0
-                x_ab = 0.0
-                if j_first < j_mid:
-                    s_ab = e1x / e1y
-                    x_ab = ax + (j_first + 0.5 - ay) * s_ab
-                s_bc = 0.0
-                x_bc = 0.0
-                j_low = max(j_mid, j_first)
-                if j_low < j_end:
-                    s_bc = (cx - bx) / (cy - by)
-                    x_bc = bx + (j_low + 0.5 - by) * s_bc
-
+                s_ac, x_ac, j_mid, s_ab, x_ab, s_bc, x_bc = edge_setup(ax, ay, bx, by, cx,
+                                                                       cy, j_first, j_end)
                 for j in range(j_first, j_end):
                     if j < j_mid:
                         x_short = x_ab
@@ -380,276 +760,68 @@ def raster_kernel(variant):
                         lpx, lpy, lqx, lqy = spx, spy, sqx, sqy
                         rpx, rpy, rqx, rqy = ax, ay, cx, cy
                     x_ac += s_ac
-                    # The walked x is within rounding of the edge; the exact signs of
-                    # the edge functions settle the end pixels: a centre on a left edge
-                    # is in (sign >= 0), one on a right edge is out (sign < 0 is in).
-                    # Both are monotonic in x along the row, so the steps end; the
-                    # estimates are clamped to the image first (the scissor).
                     yc = j + 0.5
-                    if xl != xl:  # NaN from a slope of a near-horizontal needle: the
-                        xl = ax   # edge functions below find the true end either way
-                    if xr != xr:
-                        xr = ax
-                    i_first = min(max(first_centre_at_or_after(max(xl, -1.0)), 0), width)
-                    while i_first > 0 and edge_sign(lpx, lpy, lqx, lqy, i_first - 0.5,
-                                                    yc) >= 0:
-                        i_first -= 1
-                    while i_first < width and edge_sign(lpx, lpy, lqx, lqy, i_first + 0.5,
-                                                        yc) < 0:
-                        i_first += 1
-                    i_end = min(max(first_centre_at_or_after(min(xr, width + 1.0)), 0), width)
-                    while i_end > i_first and edge_sign(rpx, rpy, rqx, rqy, i_end - 0.5,
-                                                        yc) >= 0:
-                        i_end -= 1
-                    while i_end < width and edge_sign(rpx, rpy, rqx, rqy, i_end + 0.5,
-                                                      yc) < 0:
-                        i_end += 1
+                    i_first, i_end = span_ends(xl, xr, lpx, lpy, lqx, lqy, rpx, rpy, rqx,
+                                               rqy, yc, ax, width)
                     if i_first >= i_end:
                         continue
-                    # The span, in two passes. First, with no branches, so that LLVM
-                    # vectorises it: the depth test, and every interpolant the triangle
-                    # uses at every pixel centre, as the plane f_row + df/dx (x - x_a),
-                    # divided by q, into a row of the scratch table; the normal made unit,
-                    # the view vector, the texture-coordinate derivatives.
+
+                    # -------- span interpolation and depth test
                     n = i_end - i_first
                     fragments += n
                     long_span = n >= _SPAN_VECTOR_MIN
                     dy0 = yc - ay
-                    for k in range(2 + hi):
-                        cur[k] = fa[k] + dfdy[k] * dy0
-                    need_w = PERSP and (kind != 0 or has_uv or has_obj)
-                    lit = HAS_PIXEL and kind == 2
-                    view = lit and not (LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP))
-                    # Lit a span at a time (the same arithmetic, vectorised) unless the
-                    # normal comes from a map per pixel.
-                    span_lit = view and long_span and not bumpy_mat
-                    if not long_span:
-                        # A short span: the same values, one pixel at a time (a pass per
-                        # interpolant costs more than it saves here), hidden pixels skipped.
-                        d0 = j * width + i_first
-                        for k in range(n):
-                            dx = (i_first + k) + 0.5 - ax
-                            if ZBUF:
-                                z = cur[0] + dfdx[0] * dx
-                                old = dflat[d0 + k]
-                                ok = not z >= old
-                                vis[k] = ok
-                                dflat[d0 + k] = z if ok else old
-                                if not ok:
-                                    continue
-                            w = 1.0 / (cur[1] + dfdx[1] * dx) if need_w else 1.0
-                            span[S_W, k] = w
-                            for a in range(lo, hi):
-                                span[a, k] = (cur[2 + a] + dfdx[2 + a] * dx) * w
-                            if has_uv and NEED_LOD:
-                                iu = 2 + O_UV
-                                if PERSP:
-                                    u = span[O_UV, k]
-                                    v = span[O_UV + 1, k]
-                                    span[S_DUDX, k] = (dfdx[iu] - u * dfdx[1]) * w
-                                    span[S_DVDX, k] = (dfdx[iu + 1] - v * dfdx[1]) * w
-                                    span[S_DUDY, k] = (dfdy[iu] - u * dfdy[1]) * w
-                                    span[S_DVDY, k] = (dfdy[iu + 1] - v * dfdy[1]) * w
-                                else:
-                                    span[S_DUDX, k] = dfdx[iu]
-                                    span[S_DVDX, k] = dfdx[iu + 1]
-                                    span[S_DUDY, k] = dfdy[iu]
-                                    span[S_DVDY, k] = dfdy[iu + 1]
-                            if lit:
-                                x, y, z = shading.normalize3(span[O_N, k], span[O_N + 1, k],
-                                                             span[O_N + 2, k])
-                                span[O_N, k] = x
-                                span[O_N + 1, k] = y
-                                span[O_N + 2, k] = z
-                            if view:
-                                px = py = pz = 0.0
-                                if NEED_POS:
-                                    px, py, pz = span[O_P, k], span[O_P + 1, k], span[O_P + 2, k]
-                                x, y, z = shading.view_vector(px, py, pz, eye, view_dir, ortho)
-                                span[S_VX, k] = x
-                                span[S_VY, k] = y
-                                span[S_VZ, k] = z
-                    else:
-                        for k in range(n):
-                            span[S_DX, k] = (i_first + k) + 0.5 - ax
+                    for r in range(hi):
+                        cur[r] = fa[r] + dfdy[r] * dy0
+                    d0 = j * width + i_first
+                    if long_span:
+                        span_offsets(span, R, i_first, ax, 0, n)
                         if ZBUF:
-                            zrow = cur[0]
-                            dz = dfdx[0]
-                            d0 = j * width + i_first
-                            for k in range(n):
-                                z = zrow + dz * span[S_DX, k]
-                                old = dflat[d0 + k]
-                                ok = not z >= old
-                                vis[k] = ok
-                                dflat[d0 + k] = z if ok else old
-                        if need_w:
-                            qrow = cur[1]
-                            dq = dfdx[1]
-                            for k in range(n):
-                                span[S_W, k] = 1.0 / (qrow + dq * span[S_DX, k])
-                        else:
-                            for k in range(n):
-                                span[S_W, k] = 1.0
-                        for a in range(lo, hi):
-                            arow = cur[2 + a]
-                            da = dfdx[2 + a]
-                            for k in range(n):
-                                span[a, k] = (arow + da * span[S_DX, k]) * span[S_W, k]
-                        if has_uv and NEED_LOD:
-                            # u = U / q with U = u q and q screen-linear, so by the quotient
-                            # rule du/dx = (dU/dx - u dq/dx) / q, exactly.
-                            iu = 2 + O_UV
-                            if PERSP:
-                                dux, dvx = dfdx[iu], dfdx[iu + 1]
-                                duy, dvy = dfdy[iu], dfdy[iu + 1]
-                                dqx, dqy = dfdx[1], dfdy[1]
-                                for k in range(n):
-                                    w = span[S_W, k]
-                                    u = span[O_UV, k]
-                                    v = span[O_UV + 1, k]
-                                    span[S_DUDX, k] = (dux - u * dqx) * w
-                                    span[S_DVDX, k] = (dvx - v * dqx) * w
-                                    span[S_DUDY, k] = (duy - u * dqy) * w
-                                    span[S_DVDY, k] = (dvy - v * dqy) * w
-                            else:
-                                for k in range(n):
-                                    span[S_DUDX, k] = dfdx[iu]
-                                    span[S_DVDX, k] = dfdx[iu + 1]
-                                    span[S_DUDY, k] = dfdy[iu]
-                                    span[S_DVDY, k] = dfdy[iu + 1]
-                        if lit:
-                            for k in range(n):  # shading.normalize3, without its branch
-                                x = span[O_N, k]
-                                y = span[O_N + 1, k]
-                                z = span[O_N + 2, k]
-                                length = math.sqrt(x * x + y * y + z * z)
-                                inv = 1.0 / length
-                                small = length < MIN_NORMAL_LENGTH
-                                span[O_N, k] = 0.0 if small else x * inv
-                                span[O_N + 1, k] = 0.0 if small else y * inv
-                                span[O_N + 2, k] = 0.0 if small else z * inv
-                            if view:
-                                if ortho:
-                                    for k in range(n):
-                                        span[S_VX, k] = view_dir[0]
-                                        span[S_VY, k] = view_dir[1]
-                                        span[S_VZ, k] = view_dir[2]
-                                else:
-                                    ex, ey, ez = eye[0], eye[1], eye[2]
-                                    for k in range(n):  # shading.view_vector
-                                        x = ex
-                                        y = ey
-                                        z = ez
-                                        if NEED_POS:
-                                            x = ex - span[O_P, k]
-                                            y = ey - span[O_P + 1, k]
-                                            z = ez - span[O_P + 2, k]
-                                        length = math.sqrt(x * x + y * y + z * z)
-                                        inv = 1.0 / length
-                                        small = length < MIN_NORMAL_LENGTH
-                                        span[S_VX, k] = 0.0 if small else x * inv
-                                        span[S_VY, k] = 0.0 if small else y * inv
-                                        span[S_VZ, k] = 0.0 if small else z * inv
-                                if span_lit:
-                                    shading.light_span(span, n, O_N, O_P, S_VX, S_D, S_T, mat,
-                                                       ambient, dirlights, ptlights, NEED_POS)
-                        if NEED_LOD and lod_span:
-                            textures.lod_span(span, n, S_DUDX, S_LOD, tex_table, levels,
-                                              tex_scales, tex_id)
-                    # Second, per visible pixel: lighting, texel fetches, the colour.
+                            depth_test(span, R, dflat, d0, cur[ROW_Z], dfdx[ROW_Z], vis, 0,
+                                       n)
+                        interpolate(span, R, interp, lo, hi, need_w, has_uv, lit, view,
+                                    camera, V, 0, n)
+                    else:
+                        for k in range(n):   # the same stages, pixel by pixel
+                            span_offsets(span, R, i_first, ax, k, k + 1)
+                            if ZBUF:
+                                depth_test(span, R, dflat, d0, cur[ROW_Z], dfdx[ROW_Z], vis,
+                                           k, k + 1)
+                                if not vis[k]:
+                                    continue
+                            interpolate(span, R, interp, lo, hi, need_w, has_uv, lit, view,
+                                        camera, V, k, k + 1)
+                    # -------- lighting and level of detail a span at a time
+                    # (the same arithmetic, vectorised), unless the normal comes from a
+                    # map per pixel.
+                    span_lit = view and long_span and not bumpy_mat
+                    if span_lit:
+                        shading.light_span(span, n, R.normal, R.pos, R.view_vec, R.light,
+                                           R.light_scratch, mat, ambient, dirlights,
+                                           ptlights, V.need_pos)
+                    level_span = NEED_LOD and lod_span and long_span
+                    if level_span:
+                        textures.lod_span(span, n, R.duv, R.lod, tex_table, levels,
+                                          tex_scales, tex_id)
+
+                    # -------- per visible pixel: lighting, texel fetch, the colour
                     for k in range(n):
                         if ZBUF and not vis[k]:
                             continue
                         i = i_first + k
                         shaded += 1
-                        ox = oy = oz = 0.0
-                        if has_obj:
-                            ox = span[O_OBJ, k]
-                            oy = span[O_OBJ + 1, k]
-                            oz = span[O_OBJ + 2, k]
-                        u = v = 0.0
-                        dudx = dvdx = dudy = dvdy = 0.0
-                        if has_uv:
-                            u = span[O_UV, k]
-                            v = span[O_UV + 1, k]
-                            if NEED_LOD:
-                                dudx = span[S_DUDX, k]
-                                dvdx = span[S_DVDX, k]
-                                dudy = span[S_DUDY, k]
-                                dvdy = span[S_DVDY, k]
-                        # The light D (multiplied by the texture) and S of this pixel.
-                        if kind == 0:
-                            dr, dg, db = tri_colour[t, 0], tri_colour[t, 1], tri_colour[t, 2]
-                            sr, sg, sb = tri_colour[t, 3], tri_colour[t, 4], tri_colour[t, 5]
-                        elif HAS_VCOLOR and kind == 1:
-                            dr = span[O_D, k]
-                            dg = span[O_D + 1, k]
-                            db = span[O_D + 2, k]
-                            sr = sg = sb = 0.0
-                            if HAS_S:
-                                sr = span[O_S, k]
-                                sg = span[O_S + 1, k]
-                                sb = span[O_S + 2, k]
-                        else:
-                            dr = dg = db = sr = sg = sb = 0.0
-                            if HAS_PIXEL and span_lit:
-                                dr, dg, db = span[S_D, k], span[S_D + 1, k], span[S_D + 2, k]
-                                sr, sg, sb = span[S_D + 3, k], span[S_D + 4, k], span[S_D + 5, k]
-                            elif HAS_PIXEL:
-                                nx = span[O_N, k]
-                                ny = span[O_N + 1, k]
-                                nz = span[O_N + 2, k]
-                                if BUMPY:
-                                    tx = ty = tz = hand = 0.0
-                                    if TANGENT:
-                                        tx = span[O_T, k]
-                                        ty = span[O_T + 1, k]
-                                        tz = span[O_T + 2, k]
-                                        hand = span[O_T + 3, k]
-                                    nx, ny, nz = _mapped_normal(
-                                        nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx,
-                                        dudy, dvdy, ox, oy, oz, texels, levels, tex_table,
-                                        tex_scales, proc, NORMAL_MAP, BUMP_MAP, TANGENT)
-                                if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
-                                    dr, dg, db, sr, sg, sb = _light_map(
-                                        nx, ny, nz, mat, view_rot, texels, levels,
-                                        tex_table, tex_scales)
-                                else:
-                                    px = py = pz = 0.0
-                                    if NEED_POS:
-                                        px = span[O_P, k]
-                                        py = span[O_P + 1, k]
-                                        pz = span[O_P + 2, k]
-                                    dr, dg, db, sr, sg, sb = shading.light_terms(
-                                        px, py, pz, nx, ny, nz, span[S_VX, k], span[S_VY, k],
-                                        span[S_VZ, k], mat, ambient, dirlights, ptlights)
-                        if TEXTURED and tex_id != -1:
-                            if NEED_LOD and lod_span and long_span:
-                                tr, tg, tb = textures.sample_level(
-                                    texels, levels, tex_table, tex_scales, tex_id, u, v,
-                                    int(span[S_LOD, k]), span[S_LOD + 1, k])
-                            elif tex_id >= 0:
-                                tr, tg, tb = textures.sample(texels, levels, tex_table,
-                                                             tex_scales, tex_id, u, v,
-                                                             dudx, dvdx, dudy, dvdy)
-                            elif PROCEDURAL:
-                                tr, tg, tb = procedural.evaluate_at(proc, -2 - tex_id, ox,
-                                                                 oy, oz)
-                            else:
-                                tr = tg = tb = 1.0
+                        inputs = pixel_inputs(span, R, k, has_uv, has_obj, NEED_LOD)
+                        dr, dg, db, sr, sg, sb = light_pixel(
+                            span, R, k, kind, mode, span_lit, tri_colour, t, mat, inputs,
+                            camera, lights, pack, V, HAS_S)
+                        if TEXTURED and tex_kind != TEX_NONE:
+                            tr, tg, tb = texel_colour(span, R, k, tex_kind, tex_id,
+                                                      level_span, inputs, pack, V)
                             dr *= tr
                             dg *= tg
                             db *= tb
-                        if SPEC_MAP and spec_id != -1:
-                            if spec_id >= 0:
-                                kr, kg, kb = textures.sample(texels, levels, tex_table,
-                                                             tex_scales, spec_id, u, v,
-                                                             dudx, dvdx, dudy, dvdy)
-                            elif PROCEDURAL:
-                                kr, kg, kb = procedural.evaluate_at(proc, -2 - spec_id, ox,
-                                                                 oy, oz)
-                            else:
-                                kr = kg = kb = 1.0
+                        if SPEC_MAP and spec_kind != TEX_NONE:
+                            kr, kg, kb = specular_scale(spec_kind, spec_id, inputs, pack, V)
                             sr *= kr
                             sg *= kg
                             sb *= kb
