@@ -17,7 +17,7 @@ import functools
 import numpy as np
 from numba import njit
 
-from . import shading
+from . import shading, variants
 from .shading import MAT_DIFFUSE, MAT_MODE, FLAT, GOURAUD, MATCAP, PHONG, PHONG_MAP, UNLIT
 from .tolerances import GUARD_BAND
 
@@ -258,10 +258,11 @@ def classify_faces(faces, codes, ndc, cull, lo, hi, cls, counts):
 
 
 @functools.lru_cache(maxsize=None)
-def emit_kernel(HAS_FLAT, HAS_CONST=True):
-    """``emit_triangles`` compiled with HAS_FLAT (some material is ``flat``, so face
-    lighting is compiled in) and HAS_CONST (some is flat or unlit, so triangles carry a
-    colour) as constants; see renderer/variants.py."""
+def emit_kernel(flags):
+    """``emit_triangles`` compiled with a variant's GeometryFlags (renderer/variants.py)
+    as constants: HAS_FLAT (some material is ``flat``, so face lighting is compiled in)
+    and HAS_CONST (some is flat or unlit, so triangles carry a colour)."""
+    HAS_FLAT, HAS_CONST = bool(flags.has_flat), bool(flags.has_const)
 
     def emit_triangles(clip, attrs, faces, face_mat, order, cls, codes, lo, hi, pos,
                        materials, cull, eye, view_dir, ortho, ambient, dirlights, ptlights,
@@ -426,8 +427,10 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     cull      : CULL_NONE | CULL_BACK | CULL_FRONT (NDC winding, CCW is front)
     pool, parts : threads for the per-vertex and per-face passes (see run_chunks)
     codes, ndc  : the vertices' vertex_codes when already computed
-    has_const   : some material is flat or unlit, so triangles need tri_colour (else it
-                  comes back with no rows and is never written)
+    has_flat, has_const : the variant's GeometryFlags (Variant.geometry(), see
+                  renderer/variants.py), the constants emit_kernel is built with;
+                  has_const: some material is flat or unlit, so triangles need
+                  tri_colour (else it comes back with no rows and is never written)
     order_is_faces : ``order`` is 0, 1, 2, ... (the z-buffer's): no pass to count it
     empty       : empty(name, shape, dtype) for the scratch and result arrays (a
                   Workspace's, see renderer/workspace.py); np.empty's by default
@@ -485,7 +488,8 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     new_clip = empty("new_clip", (k_off[-1], 4), np.float64)
     new_attrs = empty("new_attrs", (k_off[-1], attrs.shape[1]), np.float64)
     written = np.zeros((len(pieces), 2), np.int64)
-    emit = emit_kernel(bool(has_flat), bool(has_const))
+    emit = emit_kernel(variants.GeometryFlags(has_flat=bool(has_flat),
+                                              has_const=bool(has_const)))
 
     def emit_piece(k):
         written[k] = emit(clip, attrs, faces, face_mat, order, cls, codes, *pieces[k], pos,

@@ -287,8 +287,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     tris, tri_colour, tri_mat, new_clip, new_attrs, counters = geometry.cull_and_clip(
         clip, attrs, faces, face_mat, order, pos, materials,
         geometry.CULL_MODES[scene.render.cull], eye, view_dir, ortho, ambient, dirlights,
-        ptlights, variant.has_flat, pool, threads, codes, ndc,
-        bool(np.isin(materials[:, shading.MAT_MODE], (shading.FLAT, shading.UNLIT)).any()),
+        ptlights, variant.has_flat, pool, threads, codes, ndc, variant.has_const,
         variant.zbuffer, ws.empty)
     nk = new_clip.shape[0]
     if nk:   # the vertices made by clipping go after the others

@@ -7,12 +7,17 @@ without textures has no texture coordinates and no texel fetch, a scene with onl
 nearest filtering no level of detail, a painter's scene no depth test). The kernels
 close over these values as constants; Numba prunes the branches they switch off and
 keys its on-disk cache on them, so each variant compiles once per machine.
+
+One key for every stage: ``variant_for(scene)`` fixes every compile-time choice of every
+kernel, the geometry stage's (renderer/geometry.py, the sub-tuple ``GeometryFlags``) and
+the raster kernel's (renderer/raster/scanline.py), and ``Variant.describe`` lists the
+code they run, from the same flags (``scanline validate`` prints it).
 """
 from typing import NamedTuple
 
 import numpy as np
 
-from .shading import FLAT, GOURAUD, MATCAP, PHONG, PHONG_MAP, SHADING_MODES
+from .shading import FLAT, GOURAUD, MATCAP, PHONG, PHONG_MAP, SHADING_MODES, UNLIT
 
 PER_PIXEL = (PHONG, PHONG_MAP, MATCAP)
 
@@ -38,8 +43,16 @@ class Layout(NamedTuple):
     pixel_range: tuple
 
 
+class GeometryFlags(NamedTuple):
+    """The compile-time flags of the geometry stage (geometry.emit_kernel): the part of a
+    Variant that kernel is built with."""
+
+    has_flat: bool    # face lighting compiled in (some material is flat)
+    has_const: bool   # triangles carry a colour, tri_colour (some are flat or unlit)
+
+
 class Variant(NamedTuple):
-    """The compile-time flags of one kernel variant."""
+    """The compile-time flags of one kernel variant, every stage's."""
 
     has_flat: bool             # some triangles lit once per face (geometry stage)
     has_vcolor: bool           # some triangles interpolate vertex colours (gouraud)
@@ -56,6 +69,7 @@ class Variant(NamedTuple):
     need_lod: bool = False     # some texture is filtered trilinearly
     procedural: bool = False   # some map is a procedural texture (object-space position)
     image_maps: bool = False   # some map is an image (texture coordinates)
+    has_const: bool = True     # some triangles have one colour, flat or unlit (geometry)
 
     @property
     def need_uv(self):
@@ -81,6 +95,10 @@ class Variant(NamedTuple):
         return Layout(size=at, const_range=(tex_lo, tex_hi), vcolor_range=(0, tex_hi),
                       pixel_range=(tex_lo, at), **slots)
 
+    def geometry(self):
+        """The GeometryFlags of this variant: what geometry.emit_kernel is built with."""
+        return GeometryFlags(has_flat=self.has_flat, has_const=self.has_const)
+
     @property
     def n_attr(self):
         return self.layout().size
@@ -90,6 +108,8 @@ class Variant(NamedTuple):
         lines = ["vertex transform, frustum culling, clipping (near, far, guard band)"]
         if self.has_flat:
             lines.append("face lighting (flat)")
+        if self.has_const:
+            lines.append("one colour per triangle (flat or unlit)")
         if self.has_vcolor:
             lines.append("vertex lighting and colour interpolation (gouraud)")
         if self.has_pixel:
@@ -194,4 +214,5 @@ def variant_for(scene):
         need_lod=lod,
         procedural=procedural,
         image_maps=images,
+        has_const=FLAT in modes or UNLIT in modes,
     )

@@ -119,3 +119,59 @@ def test_nearest_only_builds_no_mip_pyramid(tmp_path):
     pack, _ = pipeline._texture_pack(trilinear, pipeline._material_table(trilinear),
                                   np.identity(3), np.zeros(3), np.zeros((0, 6)))
     assert pack.textures[:, 1].tolist() == [4]  # 8x8, 4x4, 2x2, 1x1
+
+
+@pytest.mark.parametrize("name", ["shading_modes", "painter", "textures_maps",
+                                  "procedural_bump", "textures_phong_map"])
+def test_describe_lists_what_the_kernels_were_built_with(name, monkeypatch):
+    """``scanline validate``'s stages (Variant.describe) are the code a render runs: the
+    raster kernel is built with variant_for(scene) and the geometry stage with its
+    GeometryFlags, nothing else, and describe() read from those flags says the same."""
+    from pathlib import Path
+
+    import renderer
+    from renderer import geometry
+    from renderer.raster import scanline
+
+    built = {}
+    raster_kernel, emit_kernel = scanline.raster_kernel, geometry.emit_kernel
+
+    def raster_spy(variant):
+        built["raster"] = variant
+        return raster_kernel(variant)
+
+    def emit_spy(flags):
+        built["geometry"] = flags
+        return emit_kernel(flags)
+
+    monkeypatch.setattr(scanline, "raster_kernel", raster_spy)
+    monkeypatch.setattr(geometry, "emit_kernel", emit_spy)
+    path = Path(__file__).resolve().parents[1] / "scenes" / f"{name}.yaml"
+    scene = renderer.load_scene(path, ["image.width=48", "image.height=32",
+                                       "render.samples=1"])
+    renderer.render(scene, threads=1)
+    variant = variants.variant_for(scene)
+    assert built["raster"] == variant
+    assert built["geometry"] == variant.geometry()
+    # The lines from the flags the kernels got: the raster kernel's, with the geometry
+    # stage's own in place of the raster variant's copies.
+    from_kernels = built["raster"]._replace(**built["geometry"]._asdict()).describe()
+    assert from_kernels == variant.describe()
+    lines = variant.describe()
+    assert ("face lighting (flat)" in lines) == built["geometry"].has_flat
+    assert ("one colour per triangle (flat or unlit)" in lines) == built["geometry"].has_const
+    assert ("z-buffer" in lines) == built["raster"].zbuffer
+    assert any("per-pixel" in line for line in lines) == built["raster"].has_pixel
+    assert any("texel fetch" in line for line in lines) == built["raster"].need_uv
+    assert any("procedural" in line for line in lines) == built["raster"].procedural
+
+
+def test_geometry_flags_follow_the_materials():
+    phong = variants.variant_for(make([ball("phong")],
+                                      lights=[{"type": "directional",
+                                               "direction": [0, 0, -1]}]))
+    assert phong.geometry() == variants.GeometryFlags(has_flat=False, has_const=False)
+    unlit = variants.variant_for(make([ball("unlit"), ball("phong")]))
+    assert unlit.geometry() == variants.GeometryFlags(has_flat=False, has_const=True)
+    flat = variants.variant_for(make([ball("flat")]))
+    assert flat.geometry() == variants.GeometryFlags(has_flat=True, has_const=True)
