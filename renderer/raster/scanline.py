@@ -3,19 +3,22 @@
 ``raster_kernel(variant)`` builds the band kernel of a scene's Variant. It reads top to
 bottom as the stages of the pipeline, each a small function of its own here:
 
-1. **triangle setup** (:func:`sort_by_y`, :func:`plane_gradients`): the vertices sorted
-   by y (a on top, c at the bottom, b in between) and the plane gradients of every
-   interpolant the triangle uses;
+1. **triangle setup** (:func:`sort_by_y`, :func:`material_setup`,
+   :func:`plane_gradients`): the vertices sorted by y (a on top, c at the bottom, b in
+   between), what the material runs, and the plane gradients of every interpolant the
+   triangle uses;
 2. **edge walking** (:func:`edge_setup`, :func:`span_ends`): the long edge a-c and the
    short edges a-b then b-c walked one scanline at a time by their slopes dx/dy, and the
    ends of each span settled by the exact edge functions;
-3. **span interpolation** (:func:`span_offsets`, :func:`interpolate`): every
-   interpolant at every pixel centre of the span, divided by q = 1/w, with the texture
-   coordinates' derivatives, the unit normal and the unit view vector;
+3. **span interpolation** (:func:`span_offset`, :func:`perspective_w`,
+   :func:`attribute`, :func:`uv_derivatives`, :func:`unit_vector`,
+   :func:`view_toward`): every interpolant at every pixel centre of the span, divided by
+   q = 1/w, the texture coordinates' derivatives, the unit normal, the unit view vector;
 4. **depth test** (:func:`depth_test`);
-5. **lighting** (:func:`light_pixel`, or shading.light_span a span at a time);
-6. **texel fetch** (:func:`texel_colour`, :func:`specular_scale`, and the level of
-   detail a span at a time, textures.lod_span), and the colour written.
+5. **lighting** (:func:`triangle_light`, :func:`vertex_light`, shading.light_span a
+   span at a time and :func:`span_light`, or shading.light_terms a pixel at a time);
+6. **texel fetch** (textures.lod_span a span at a time, textures.sample_level,
+   textures.sample, procedural.evaluate_at), and the colour written.
 
 Pixel centres sit at (i + 0.5, j + 0.5). The fill rule is the top-left rule: a scanline
 j is covered when y_top <= j + 0.5 < y_bottom, a pixel when x_L <= i + 0.5 < x_R. The
@@ -38,26 +41,29 @@ the same quantity (depth and q, then the attribute slots of the variant's Layout
 the scratch rows of a span (x - x_a, w, the derivatives, the view vector, ...) follow,
 named there too.
 
-One span path: the span stages work on a range [k0, k1) of a span's pixels. A long span
-runs each stage over the whole span, a pass per stage with no branches, which LLVM
-vectorises; a short one (where a pass per stage costs more than it saves) runs the same
-stages a pixel at a time and skips the pixels that fail the depth test. Both give the
-same bits.
+One span path: each span stage computes one value of one pixel, with no branch and no
+loop. A long span runs each stage over the whole span, a pass per stage
+(:func:`interpolate_span`), which LLVM vectorises; a short one (where a pass per stage
+costs more than it saves) runs the same stages a pixel at a time and skips the pixels
+that fail the depth test. Both give the same bits.
 
 The scene's choices (the shading kinds present, perspective or affine, z-buffer or
 painter) are closure constants of the kernel, so each scene gets one compiled with exactly
 the branches it uses (see renderer/variants.py): a stage the variant does not run is
-never called, so never compiled. Inside a stage, the flags it needs arrive in the
-Variant (a tuple of constants) and fold away once the stage is inlined. The stages take
-their inputs bundled in tuples (built once, at the top of the kernel):
+never called, so never compiled. Inside a stage, the flags it needs arrive as the
+Variant itself (a tuple of constants) and fold away once the stage is inlined.
 
-- ``frame``  : (colour, depth, flat depth) the buffers drawn into;
-- ``mesh``   : (screen, sattrs, tris, tri_colour, tri_mat) the triangles;
-- ``camera`` : (eye, view_dir, ortho, view_rot);
-- ``lights`` : (ambient, dirlights, ptlights), see renderer/shading.py;
-- ``pack``   : (texels, levels, tex_table, tex_scales, proc) the scene's TexturePack
-  arrays and procedural table;
-- ``interp`` : (fa, dfdx, dfdy, cur) the interpolant planes of the current triangle.
+Inputs are bundled where the bundle is unpacked once per span or less: the kernel keeps
+its flat signature (the pipeline, renderer/precompile.py and the tests call it so) and
+builds ``interp`` = (fa, dfdx, dfdy, cur), the interpolant planes of the current
+triangle, and ``camera`` = (eye, view_dir, ortho, view_rot) once; the per-pixel stages
+take the few arrays they read. That is for speed: an inlined function that takes arrays
+increfs them on entry and decrefs them on exit (Numba's reference counting, atomic
+operations), and Numba removes such pairs only where nothing branches or loops between
+them. A straight-line stage called per pixel costs nothing; a function with loops or
+calls, called per pixel with bundles, made heavy.yaml 40 % slower and a flat and gouraud
+mesh 17 times slower, so the per-pixel schedules (the short span's stages, the lighting
+and texel fetch) are written out in the kernel, calling the leaf stages directly.
 
 Maps are named by kind (renderer/kinds.py) in the material table: a kind column and an
 index column per map.
@@ -196,7 +202,8 @@ def clear_band(b, colour, depth, background, zbuffer):
 
 @njit(cache=True)
 def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dvdy, ox, oy,
-                   oz, pack, normal_map, bump_map, tangent):
+                   oz, texels, levels, tex_table, tex_scales, proc, normal_map, bump_map,
+                   tangent):
     """The shading normal after a material's normal map or bump map (if it has one).
 
     n : unit interpolated normal;  t, hand : the interpolated tangent and handedness
@@ -207,7 +214,6 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
     is a height field over object space: its gradient g goes to world space by the
     normal matrix and n' = N - strength (g - (g.N) N), its surface part.
     """
-    texels, levels, tex_table, tex_scales, proc = pack
     nm = int(mat[MAT_NORMAL_MAP_KIND]) if normal_map else TEX_NONE
     bm = int(mat[MAT_BUMP_MAP_KIND]) if bump_map else TEX_NONE
     if nm == TEX_NONE and bm == TEX_NONE:
@@ -330,10 +336,9 @@ def material_setup(mat, tex_table, V):
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
-def plane_gradients(interp, screen, sattrs, ia, ib, ic, area2, lo, hi):
+def plane_gradients(fa, dfdx, dfdy, screen, sattrs, ia, ib, ic, area2, lo, hi):
     """Triangle setup: the value at vertex a and the gradients d/dx, d/dy of depth, q and
     the interpolant rows [lo, hi), into ``interp``."""
-    fa, dfdx, dfdy, _ = interp
     ax, ay = screen[ia, 0], screen[ia, 1]
     inv = 1.0 / area2
     e1x, e1y = screen[ib, 0] - ax, screen[ib, 1] - ay
@@ -407,109 +412,156 @@ def span_ends(xl, xr, lpx, lpy, lqx, lqy, rpx, rpy, rqx, rqy, yc, ax, width):
 
 
 # ------------------------------------------------------------------ span stages
-# Each works on the pixels [k0, k1) of the span (see the module docstring: a long span
-# runs it once over the whole span, a short one pixel by pixel). Written with no
-# branches in the pixel loops, so that LLVM vectorises them.
+# Each computes one value of one pixel k of the span, in rows of the span table, with no
+# branch and no loop: a long span runs each over the whole span, a pass per stage
+# (interpolate_span), which LLVM vectorises; a short one runs them pixel by pixel (in the
+# kernel: see the module docstring for why there). One implementation of each stage, the
+# same operations either way.
 
 
 @njit(cache=True, forceinline=True)
-def span_offsets(span, R, i_first, ax, k0, k1):
-    """x - x_a at each pixel centre, into row R.dx."""
-    for k in range(k0, k1):
-        span[R.dx, k] = (i_first + k) + 0.5 - ax
+def span_offset(span, R, k, i_first, ax):
+    """x - x_a at pixel k's centre, into row R.dx."""
+    span[R.dx, k] = (i_first + k) + 0.5 - ax
 
 
 @njit(cache=True, forceinline=True)
-def depth_test(span, R, dflat, d0, z0, dz, vis, k0, k1):
-    """Depth test: the depth z0 + dz (x - x_a) against the z-buffer (flat, from index
-    ``d0``), kept where nearer; ``vis`` says where."""
-    for k in range(k0, k1):
-        z = z0 + dz * span[R.dx, k]
-        old = dflat[d0 + k]
-        ok = not z >= old
-        vis[k] = ok
-        dflat[d0 + k] = z if ok else old
+def depth_test(span, R, k, dflat, d0, z0, dz, vis):
+    """Depth test: pixel k's depth z0 + dz (x - x_a) against the z-buffer (flat, from
+    index ``d0``), kept where nearer; vis[k] says whether."""
+    z = z0 + dz * span[R.dx, k]
+    old = dflat[d0 + k]
+    ok = not z >= old
+    vis[k] = ok
+    dflat[d0 + k] = z if ok else old
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
-def interpolate(span, R, interp, lo, hi, need_w, has_uv, lit, view, camera, V, k0, k1):
-    """Span interpolation: every interpolant row [lo, hi) as the plane cur + df/dx
-    (x - x_a), divided by q; w into row R.w; the texture coordinates' derivatives (when
-    ``has_uv`` and the level of detail needs them); the normal made unit (``lit``); the
-    unit view vector (``view``)."""
+def perspective_w(span, R, k, q0, dq):
+    """w = 1/q at pixel k, into row R.w (the row holds 1 where nothing is divided)."""
+    span[R.w, k] = 1.0 / (q0 + dq * span[R.dx, k])
+
+
+@njit(cache=True, forceinline=True)
+def attribute(span, R, r, k, a0, da):
+    """Interpolant row r at pixel k: the plane a0 + da (x - x_a), divided by q."""
+    span[r, k] = (a0 + da * span[R.dx, k]) * span[R.w, k]
+
+
+@njit(cache=True, forceinline=True)
+def uv_derivatives(span, R, k, dux, dvx, duy, dvy, dqx, dqy):
+    """du/dx, dv/dx, du/dy, dv/dy at pixel k, into rows R.duv..R.duv+3. u = U / q with
+    U = u q and q screen-linear, so by the quotient rule du/dx = (dU/dx - u dq/dx) / q,
+    exactly. (Affine: the plane's own gradients, the same at every pixel.)"""
+    w = span[R.w, k]
+    u = span[R.uv, k]
+    v = span[R.uv + 1, k]
+    span[R.duv, k] = (dux - u * dqx) * w
+    span[R.duv + 1, k] = (dvx - v * dqx) * w
+    span[R.duv + 2, k] = (duy - u * dqy) * w
+    span[R.duv + 3, k] = (dvy - v * dqy) * w
+
+
+@njit(cache=True, forceinline=True)
+def uv_gradients(span, R, k, dux, dvx, duy, dvy):
+    """The affine texture coordinates' derivatives: the planes' gradients."""
+    span[R.duv, k] = dux
+    span[R.duv + 1, k] = dvx
+    span[R.duv + 2, k] = duy
+    span[R.duv + 3, k] = dvy
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def unit_vector(span, row, k):
+    """Rows row..row+2 of pixel k made unit length: shading.normalize3, without its
+    branch (a vector shorter than MIN_NORMAL_LENGTH gives 0)."""
+    x = span[row, k]
+    y = span[row + 1, k]
+    z = span[row + 2, k]
+    length = math.sqrt(x * x + y * y + z * z)
+    inv = 1.0 / length
+    small = length < MIN_NORMAL_LENGTH
+    span[row, k] = 0.0 if small else x * inv
+    span[row + 1, k] = 0.0 if small else y * inv
+    span[row + 2, k] = 0.0 if small else z * inv
+
+
+@njit(cache=True, forceinline=True)
+def view_toward(span, R, k, ex, ey, ez, need_pos):
+    """The view vector of a perspective camera at pixel k, eye - position (the eye
+    itself where lighting needs no position), into rows R.view_vec..+2; unit_vector
+    then makes it unit (shading.view_vector)."""
+    x = ex
+    y = ey
+    z = ez
+    if need_pos:
+        x = ex - span[R.pos, k]
+        y = ey - span[R.pos + 1, k]
+        z = ez - span[R.pos + 2, k]
+    span[R.view_vec, k] = x
+    span[R.view_vec + 1, k] = y
+    span[R.view_vec + 2, k] = z
+
+
+@njit(cache=True, forceinline=True)
+def view_along(span, R, k, view_dir):
+    """The view vector of an orthographic camera: view_dir, at every pixel."""
+    span[R.view_vec, k] = view_dir[0]
+    span[R.view_vec + 1, k] = view_dir[1]
+    span[R.view_vec + 2, k] = view_dir[2]
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def interpolate_span(span, R, V, n, i_first, ax, zbuf, dflat, d0, vis, interp, lo, hi,
+                     need_w, has_uv, lit, view, camera):
+    """Span interpolation and depth test of a long span: each stage over the whole span,
+    a pass per stage (the kernel runs the same stages pixel by pixel on short spans).
+    Called once per span, so its bundles ``interp`` and ``camera`` cost nothing."""
     _, dfdx, dfdy, cur = interp
+    eye, view_dir, ortho, _ = camera
+    for k in range(n):
+        span_offset(span, R, k, i_first, ax)
+    if zbuf:
+        z0 = cur[R.z]
+        dz = dfdx[R.z]
+        for k in range(n):
+            depth_test(span, R, k, dflat, d0, z0, dz, vis)
     if need_w:
-        qrow = cur[R.q]
+        q0 = cur[R.q]
         dq = dfdx[R.q]
-        for k in range(k0, k1):
-            span[R.w, k] = 1.0 / (qrow + dq * span[R.dx, k])
+        for k in range(n):
+            perspective_w(span, R, k, q0, dq)
     else:
-        for k in range(k0, k1):
+        for k in range(n):
             span[R.w, k] = 1.0
     for r in range(lo, hi):
-        arow = cur[r]
+        a0 = cur[r]
         da = dfdx[r]
-        for k in range(k0, k1):
-            span[r, k] = (arow + da * span[R.dx, k]) * span[R.w, k]
+        for k in range(n):
+            attribute(span, R, r, k, a0, da)
     if has_uv and V.need_lod:
-        # u = U / q with U = u q and q screen-linear, so by the quotient rule
-        # du/dx = (dU/dx - u dq/dx) / q, exactly.
         iu = R.uv
+        dux, dvx = dfdx[iu], dfdx[iu + 1]
+        duy, dvy = dfdy[iu], dfdy[iu + 1]
         if V.perspective_correct:
-            dux, dvx = dfdx[iu], dfdx[iu + 1]
-            duy, dvy = dfdy[iu], dfdy[iu + 1]
             dqx, dqy = dfdx[R.q], dfdy[R.q]
-            for k in range(k0, k1):
-                w = span[R.w, k]
-                u = span[iu, k]
-                v = span[iu + 1, k]
-                span[R.duv, k] = (dux - u * dqx) * w
-                span[R.duv + 1, k] = (dvx - v * dqx) * w
-                span[R.duv + 2, k] = (duy - u * dqy) * w
-                span[R.duv + 3, k] = (dvy - v * dqy) * w
+            for k in range(n):
+                uv_derivatives(span, R, k, dux, dvx, duy, dvy, dqx, dqy)
         else:
-            for k in range(k0, k1):
-                span[R.duv, k] = dfdx[iu]
-                span[R.duv + 1, k] = dfdx[iu + 1]
-                span[R.duv + 2, k] = dfdy[iu]
-                span[R.duv + 3, k] = dfdy[iu + 1]
+            for k in range(n):
+                uv_gradients(span, R, k, dux, dvx, duy, dvy)
     if lit:
-        rn = R.normal
-        for k in range(k0, k1):  # shading.normalize3, without its branch
-            x = span[rn, k]
-            y = span[rn + 1, k]
-            z = span[rn + 2, k]
-            length = math.sqrt(x * x + y * y + z * z)
-            inv = 1.0 / length
-            small = length < MIN_NORMAL_LENGTH
-            span[rn, k] = 0.0 if small else x * inv
-            span[rn + 1, k] = 0.0 if small else y * inv
-            span[rn + 2, k] = 0.0 if small else z * inv
+        for k in range(n):
+            unit_vector(span, R.normal, k)
     if view:
-        eye, view_dir, ortho, _ = camera
-        rv = R.view_vec
         if ortho:
-            for k in range(k0, k1):
-                span[rv, k] = view_dir[0]
-                span[rv + 1, k] = view_dir[1]
-                span[rv + 2, k] = view_dir[2]
+            for k in range(n):
+                view_along(span, R, k, view_dir)
         else:
             ex, ey, ez = eye[0], eye[1], eye[2]
-            rp = R.pos
-            for k in range(k0, k1):  # shading.view_vector
-                x = ex
-                y = ey
-                z = ez
-                if V.need_pos:
-                    x = ex - span[rp, k]
-                    y = ey - span[rp + 1, k]
-                    z = ez - span[rp + 2, k]
-                length = math.sqrt(x * x + y * y + z * z)
-                inv = 1.0 / length
-                small = length < MIN_NORMAL_LENGTH
-                span[rv, k] = 0.0 if small else x * inv
-                span[rv + 1, k] = 0.0 if small else y * inv
-                span[rv + 2, k] = 0.0 if small else z * inv
+            for k in range(n):
+                view_toward(span, R, k, ex, ey, ez, V.need_pos)
+                unit_vector(span, R.view_vec, k)
 
 
 # ------------------------------------------------------------------ per pixel
@@ -538,88 +590,53 @@ def pixel_inputs(span, R, k, has_uv, has_obj, need_lod):
 
 
 @njit(cache=True, forceinline=True)
-def light_pixel(span, R, k, kind, mode, span_lit, tri_colour, t, mat, inputs, camera,
-                lights, pack, V, has_s):
-    """Lighting: the light D (to be multiplied by the texture) and S of pixel k: the
-    triangle's colour, its interpolated vertex colours, the span's light_span result, a
-    phong map or matcap lookup, or light_terms at the (mapped) normal."""
-    if kind == KIND_CONST:
-        # float64 (exactly) like every other branch: D + S is summed in float64.
-        return (float(tri_colour[t, 0]), float(tri_colour[t, 1]), float(tri_colour[t, 2]),
-                float(tri_colour[t, 3]), float(tri_colour[t, 4]), float(tri_colour[t, 5]))
-    if V.has_vcolor and kind == KIND_VCOLOR:
-        sr = sg = sb = 0.0
-        if has_s:
-            sr = span[R.col_s, k]
-            sg = span[R.col_s + 1, k]
-            sb = span[R.col_s + 2, k]
-        return span[R.col_d, k], span[R.col_d + 1, k], span[R.col_d + 2, k], sr, sg, sb
-    dr = dg = db = sr = sg = sb = 0.0
-    if V.has_pixel and span_lit:
-        rd = R.light
-        dr, dg, db = span[rd, k], span[rd + 1, k], span[rd + 2, k]
-        sr, sg, sb = span[rd + 3, k], span[rd + 4, k], span[rd + 5, k]
-    elif V.has_pixel:
-        texels, levels, tex_table, tex_scales, _ = pack
-        ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = inputs
-        nx = span[R.normal, k]
-        ny = span[R.normal + 1, k]
-        nz = span[R.normal + 2, k]
-        if V.has_normal_map or V.has_bump_map:
-            tx = ty = tz = hand = 0.0
-            if V.need_tangent:
-                tx = span[R.tangent, k]
-                ty = span[R.tangent + 1, k]
-                tz = span[R.tangent + 2, k]
-                hand = span[R.tangent + 3, k]
-            nx, ny, nz = _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx,
-                                        dvdx, dudy, dvdy, ox, oy, oz, pack,
-                                        V.has_normal_map, V.has_bump_map, V.need_tangent)
-        if V.has_light_map and (mode == PHONG_MAP or mode == MATCAP):
-            dr, dg, db, sr, sg, sb = _light_map(nx, ny, nz, mat, camera[3], texels, levels,
-                                                tex_table, tex_scales)
-        else:
-            ambient, dirlights, ptlights = lights
-            px = py = pz = 0.0
-            if V.need_pos:
-                px = span[R.pos, k]
-                py = span[R.pos + 1, k]
-                pz = span[R.pos + 2, k]
-            dr, dg, db, sr, sg, sb = shading.light_terms(
-                px, py, pz, nx, ny, nz, span[R.view_vec, k], span[R.view_vec + 1, k],
-                span[R.view_vec + 2, k], mat, ambient, dirlights, ptlights)
-    return dr, dg, db, sr, sg, sb
+def triangle_light(tri_colour, t):
+    """Lighting of a constant-colour triangle: its D and S (float64, exactly: D + S is
+    summed in float64)."""
+    return (float(tri_colour[t, 0]), float(tri_colour[t, 1]), float(tri_colour[t, 2]),
+            float(tri_colour[t, 3]), float(tri_colour[t, 4]), float(tri_colour[t, 5]))
 
 
 @njit(cache=True, forceinline=True)
-def texel_colour(span, R, k, tex_kind, tex_id, level_span, inputs, pack, V):
-    """Texel fetch: the colour texture at pixel k, which multiplies D: an image at the
-    level the span's lod_span found (``level_span``) or at the pixel's own, or a
-    procedural texture at the object-space position."""
-    texels, levels, tex_table, tex_scales, proc = pack
-    ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = inputs
-    if level_span:
-        return textures.sample_level(texels, levels, tex_table, tex_scales, tex_id, u, v,
-                                     int(span[R.lod, k]), span[R.lod + 1, k])
-    if tex_kind == TEX_IMAGE:
-        return textures.sample(texels, levels, tex_table, tex_scales, tex_id, u, v, dudx,
-                               dvdx, dudy, dvdy)
-    if V.procedural:
-        return procedural.evaluate_at(proc, tex_id, ox, oy, oz)
-    return 1.0, 1.0, 1.0
+def vertex_light(span, R, k, has_s):
+    """Lighting of a gouraud triangle: the interpolated D (and S, when apart) of pixel k."""
+    sr = sg = sb = 0.0
+    if has_s:
+        sr = span[R.col_s, k]
+        sg = span[R.col_s + 1, k]
+        sb = span[R.col_s + 2, k]
+    return span[R.col_d, k], span[R.col_d + 1, k], span[R.col_d + 2, k], sr, sg, sb
 
 
 @njit(cache=True, forceinline=True)
-def specular_scale(spec_kind, spec_id, inputs, pack, V):
-    """Texel fetch: the specular map at a pixel, which multiplies S."""
-    texels, levels, tex_table, tex_scales, proc = pack
-    ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = inputs
-    if spec_kind == TEX_IMAGE:
-        return textures.sample(texels, levels, tex_table, tex_scales, spec_id, u, v, dudx,
-                               dvdx, dudy, dvdy)
-    if V.procedural:
-        return procedural.evaluate_at(proc, spec_id, ox, oy, oz)
-    return 1.0, 1.0, 1.0
+def span_light(span, R, k):
+    """Lighting a span at a time: pixel k's D and S as shading.light_span left them."""
+    rd = R.light
+    return (span[rd, k], span[rd + 1, k], span[rd + 2, k], span[rd + 3, k],
+            span[rd + 4, k], span[rd + 5, k])
+
+
+@njit(cache=True, forceinline=True)
+def span_vec3(span, row, k):
+    """The 3-vector in rows row..row+2 of pixel k (a normal, a position, a view vector)."""
+    return span[row, k], span[row + 1, k], span[row + 2, k]
+
+
+@njit(cache=True, forceinline=True)
+def pixel_tangent(span, R, k, need_tangent):
+    """Pixel k's interpolated tangent and handedness (zeros without tangents)."""
+    if need_tangent:
+        return span[R.tangent, k], span[R.tangent + 1, k], span[R.tangent + 2, k], \
+            span[R.tangent + 3, k]
+    return 0.0, 0.0, 0.0, 0.0
+
+
+@njit(cache=True, forceinline=True)
+def pixel_position(span, R, k, need_pos):
+    """Pixel k's world position (zeros where lighting needs none)."""
+    if need_pos:
+        return span[R.pos, k], span[R.pos + 1, k], span[R.pos + 2, k]
+    return 0.0, 0.0, 0.0
 
 
 @functools.lru_cache(maxsize=None)
@@ -635,13 +652,18 @@ def raster_kernel(variant):
     """
     V = variant
     R = span_rows(variant.layout())
+    HAS_VCOLOR = variant.has_vcolor
     HAS_PIXEL = variant.has_pixel
     PERSP = variant.perspective_correct
     ZBUF = variant.zbuffer
     TEXTURED = variant.textured
     SPEC_MAP = variant.has_specular_map
-    BUMPY = variant.has_normal_map or variant.has_bump_map
     LIGHT_MAP = variant.has_light_map
+    NORMAL_MAP = variant.has_normal_map
+    BUMP_MAP = variant.has_bump_map
+    BUMPY = NORMAL_MAP or BUMP_MAP
+    TANGENT = variant.need_tangent
+    NEED_POS = variant.need_pos
     NEED_UV = variant.need_uv
     NEED_LOD = variant.need_lod
     PROCEDURAL = variant.procedural
@@ -676,14 +698,12 @@ def raster_kernel(variant):
         counts     : (2,) int64 COUNT_* totals, added to
 
         The signature stays flat (the pipeline, renderer/precompile.py and the tests call
-        it so); the arguments are bundled here, once, into the tuples the stages take.
+        it so); see the module docstring for the bundles built here.
         """
         height = colour.shape[0]
         width = colour.shape[1]
         dflat = depth.reshape(-1)
         camera = (eye, view_dir, ortho, view_rot)
-        lights = (ambient, dirlights, ptlights)
-        pack = (texels, levels, tex_table, tex_scales, proc)
         # The interpolants of the current triangle, by SpanRows row: value at vertex a,
         # d/dx, d/dy, and the value on the current scanline at x_a.
         interp = (np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP),
@@ -733,7 +753,7 @@ def raster_kernel(variant):
                 need_w = PERSP and (kind != KIND_CONST or has_uv or has_obj)
                 lit = HAS_PIXEL and kind == KIND_PIXEL
                 view = lit and not (LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP))
-                plane_gradients(interp, screen, sattrs, ia, ib, ic, area2, lo, hi)
+                plane_gradients(fa, dfdx, dfdy, screen, sattrs, ia, ib, ic, area2, lo, hi)
 
                 # -------- edge walking
                 long_left = area2 > 0.0
@@ -775,22 +795,37 @@ def raster_kernel(variant):
                         cur[r] = fa[r] + dfdy[r] * dy0
                     d0 = j * width + i_first
                     if long_span:
-                        span_offsets(span, R, i_first, ax, 0, n)
-                        if ZBUF:
-                            depth_test(span, R, dflat, d0, cur[ROW_Z], dfdx[ROW_Z], vis, 0,
-                                       n)
-                        interpolate(span, R, interp, lo, hi, need_w, has_uv, lit, view,
-                                    camera, V, 0, n)
+                        interpolate_span(span, R, V, n, i_first, ax, ZBUF, dflat, d0, vis,
+                                         interp, lo, hi, need_w, has_uv, lit, view, camera)
                     else:
                         for k in range(n):   # the same stages, pixel by pixel
-                            span_offsets(span, R, i_first, ax, k, k + 1)
+                            span_offset(span, R, k, i_first, ax)
                             if ZBUF:
-                                depth_test(span, R, dflat, d0, cur[ROW_Z], dfdx[ROW_Z], vis,
-                                           k, k + 1)
+                                depth_test(span, R, k, dflat, d0, cur[R.z], dfdx[R.z], vis)
                                 if not vis[k]:
                                     continue
-                            interpolate(span, R, interp, lo, hi, need_w, has_uv, lit, view,
-                                        camera, V, k, k + 1)
+                            if need_w:
+                                perspective_w(span, R, k, cur[R.q], dfdx[R.q])
+                            else:
+                                span[R.w, k] = 1.0
+                            for r in range(lo, hi):
+                                attribute(span, R, r, k, cur[r], dfdx[r])
+                            if has_uv and NEED_LOD:
+                                if PERSP:
+                                    uv_derivatives(span, R, k, dfdx[R_UV], dfdx[R_UV + 1],
+                                                   dfdy[R_UV], dfdy[R_UV + 1], dfdx[R.q],
+                                                   dfdy[R.q])
+                                else:
+                                    uv_gradients(span, R, k, dfdx[R_UV], dfdx[R_UV + 1],
+                                                 dfdy[R_UV], dfdy[R_UV + 1])
+                            if lit:
+                                unit_vector(span, R.normal, k)
+                            if view:
+                                if ortho:
+                                    view_along(span, R, k, view_dir)
+                                else:
+                                    view_toward(span, R, k, eye[0], eye[1], eye[2], NEED_POS)
+                                    unit_vector(span, R.view_vec, k)
                     # -------- lighting and level of detail a span at a time
                     # (the same arithmetic, vectorised), unless the normal comes from a
                     # map per pixel.
@@ -810,18 +845,67 @@ def raster_kernel(variant):
                             continue
                         i = i_first + k
                         shaded += 1
-                        inputs = pixel_inputs(span, R, k, has_uv, has_obj, NEED_LOD)
-                        dr, dg, db, sr, sg, sb = light_pixel(
-                            span, R, k, kind, mode, span_lit, tri_colour, t, mat, inputs,
-                            camera, lights, pack, V, HAS_S)
+                        ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = pixel_inputs(
+                            span, R, k, has_uv, has_obj, NEED_LOD)
+                        # Lighting: the light D (multiplied by the texture) and S.
+                        if kind == KIND_CONST:
+                            dr, dg, db, sr, sg, sb = triangle_light(tri_colour, t)
+                        elif HAS_VCOLOR and kind == KIND_VCOLOR:
+                            dr, dg, db, sr, sg, sb = vertex_light(span, R, k, HAS_S)
+                        else:
+                            dr = dg = db = sr = sg = sb = 0.0
+                            if HAS_PIXEL and span_lit:
+                                dr, dg, db, sr, sg, sb = span_light(span, R, k)
+                            elif HAS_PIXEL:
+                                # A pixel at a time: light_terms at the (mapped) normal,
+                                # or a phong map or matcap lookup (the leaf stages called
+                                # from here: see the module docstring).
+                                nx, ny, nz = span_vec3(span, R.normal, k)
+                                if BUMPY:
+                                    tx, ty, tz, hand = pixel_tangent(span, R, k, TANGENT)
+                                    nx, ny, nz = _mapped_normal(
+                                        nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx,
+                                        dvdx, dudy, dvdy, ox, oy, oz, texels, levels,
+                                        tex_table, tex_scales, proc, NORMAL_MAP, BUMP_MAP,
+                                        TANGENT)
+                                if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
+                                    dr, dg, db, sr, sg, sb = _light_map(
+                                        nx, ny, nz, mat, view_rot, texels, levels,
+                                        tex_table, tex_scales)
+                                else:
+                                    px, py, pz = pixel_position(span, R, k, NEED_POS)
+                                    vx, vy, vz = span_vec3(span, R.view_vec, k)
+                                    dr, dg, db, sr, sg, sb = shading.light_terms(
+                                        px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient,
+                                        dirlights, ptlights)
+                        # -------- texel fetch: the colour texture multiplies D, the
+                        # specular map S.
                         if TEXTURED and tex_kind != TEX_NONE:
-                            tr, tg, tb = texel_colour(span, R, k, tex_kind, tex_id,
-                                                      level_span, inputs, pack, V)
+                            if level_span:   # at the level lod_span found for the span
+                                tr, tg, tb = textures.sample_level(
+                                    texels, levels, tex_table, tex_scales, tex_id, u, v,
+                                    int(span[R.lod, k]), span[R.lod + 1, k])
+                            elif tex_kind == TEX_IMAGE:
+                                tr, tg, tb = textures.sample(texels, levels, tex_table,
+                                                             tex_scales, tex_id, u, v, dudx,
+                                                             dvdx, dudy, dvdy)
+                            elif PROCEDURAL:
+                                tr, tg, tb = procedural.evaluate_at(proc, tex_id, ox, oy, oz)
+                            else:
+                                tr = tg = tb = 1.0
                             dr *= tr
                             dg *= tg
                             db *= tb
                         if SPEC_MAP and spec_kind != TEX_NONE:
-                            kr, kg, kb = specular_scale(spec_kind, spec_id, inputs, pack, V)
+                            if spec_kind == TEX_IMAGE:
+                                kr, kg, kb = textures.sample(texels, levels, tex_table,
+                                                             tex_scales, spec_id, u, v, dudx,
+                                                             dvdx, dudy, dvdy)
+                            elif PROCEDURAL:
+                                kr, kg, kb = procedural.evaluate_at(proc, spec_id, ox, oy,
+                                                                    oz)
+                            else:
+                                kr = kg = kb = 1.0
                             sr *= kr
                             sg *= kg
                             sb *= kb
