@@ -3,10 +3,9 @@
 ``raster_kernel(variant)`` builds the band kernel of a scene's Variant. It reads top to
 bottom as the stages of the pipeline, each a small function of its own here:
 
-1. **triangle setup** (:func:`sort_by_y`, :func:`material_setup`,
-   :func:`plane_gradients`): the vertices sorted by y (a on top, c at the bottom, b in
-   between), what the material runs, and the plane gradients of every interpolant the
-   triangle uses;
+1. **triangle setup** (:func:`sort_by_y`, :func:`plane_gradient`): the vertices sorted
+   by y (a on top, c at the bottom, b in between), what the material runs, and the plane
+   gradients of every interpolant the triangle uses;
 2. **edge walking** (:func:`edge_setup`, :func:`span_ends`): the long edge a-c and the
    short edges a-b then b-c walked one scanline at a time by their slopes dx/dy, and the
    ends of each span settled by the exact edge functions;
@@ -53,17 +52,20 @@ the branches it uses (see renderer/variants.py): a stage the variant does not ru
 never called, so never compiled. Inside a stage, the flags it needs arrive as the
 Variant itself (a tuple of constants) and fold away once the stage is inlined.
 
-Inputs are bundled where the bundle is unpacked once per span or less: the kernel keeps
-its flat signature (the pipeline, renderer/precompile.py and the tests call it so) and
-builds ``interp`` = (fa, dfdx, dfdy, cur), the interpolant planes of the current
-triangle, and ``camera`` = (eye, view_dir, ortho, view_rot) once; the per-pixel stages
-take the few arrays they read. That is for speed: an inlined function that takes arrays
-increfs them on entry and decrefs them on exit (Numba's reference counting, atomic
-operations), and Numba removes such pairs only where nothing branches or loops between
-them. A straight-line stage called per pixel costs nothing; a function with loops or
-calls, called per pixel with bundles, made heavy.yaml 40 % slower and a flat and gouraud
-mesh 17 times slower, so the per-pixel schedules (the short span's stages, the lighting
-and texel fetch) are written out in the kernel, calling the leaf stages directly.
+Inputs: the kernel keeps its flat signature (the pipeline, renderer/precompile.py and
+the tests call it so). Bundles are used where they cost nothing: ``interp`` = (fa,
+dfdx, dfdy, cur), the interpolant planes of the current triangle (the thread's own
+arrays), the SpanRows ``R`` and the Variant ``V`` (tuples of constants), the eye and
+view direction as tuples of numbers. Every other stage takes the few arrays it reads,
+or only numbers, and the per-pixel and per-triangle schedules are written out in the
+kernel, calling the stages directly. That is for speed, measured: an inlined function
+that takes arrays increfs them on entry and decrefs them on exit (Numba's reference
+counting, atomic operations), and Numba removes such pairs only where nothing branches
+or loops between them; on the arrays the threads share (screen, materials, the depth
+buffer, the lights, the textures) the atomics also contend between cores. A
+straight-line stage called per pixel costs nothing; functions with loops or calls,
+called per pixel or per triangle with bundles of arrays, made heavy.yaml 1.4 times
+slower and a flat and gouraud mesh 17 times slower in raster and shade.
 
 Maps are named by kind (renderer/kinds.py) in the material table: a kind column and an
 index column per map.
@@ -305,57 +307,25 @@ def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales)
 
 
 @njit(cache=True, forceinline=True)
-def sort_by_y(screen, ia, ib, ic):
-    """The vertex indices sorted by y: a on top, c at the bottom."""
-    if screen[ib, 1] < screen[ia, 1]:
+def sort_by_y(ia, ya, ib, yb, ic, yc):
+    """The vertex indices sorted by their y: a on top, c at the bottom."""
+    if yb < ya:
         ia, ib = ib, ia
-    if screen[ic, 1] < screen[ib, 1]:
+        ya, yb = yb, ya
+    if yc < yb:
         ib, ic = ic, ib
-        if screen[ib, 1] < screen[ia, 1]:
+        yb, yc = yc, yb
+        if yb < ya:
             ia, ib = ib, ia
     return ia, ib, ic
 
 
-@njit(cache=True, forceinline=True)
-def material_setup(mat, tex_table, V):
-    """What a triangle's material runs: (mode, triangle kind, the kind and index of its
-    colour texture and of its specular map, whether its colour texture is a trilinear
-    image (whose level of detail long spans take a span at a time), whether a normal or
-    bump map changes its normal per pixel)."""
-    mode = int(mat[MAT_MODE])
-    kind = _kind(mode)
-    tex_kind = int(mat[MAT_TEXTURE_KIND]) if V.textured else TEX_NONE
-    tex_id = int(mat[MAT_TEXTURE]) if V.textured else -1
-    lod_span = (V.need_lod and tex_kind == TEX_IMAGE
-                and tex_table[tex_id, textures.TEX_FILTER] == textures.FILTER_TRILINEAR)
-    spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if V.has_specular_map else TEX_NONE
-    spec_id = int(mat[MAT_SPECULAR_MAP]) if V.has_specular_map else -1
-    bumpy = ((V.has_normal_map and int(mat[MAT_NORMAL_MAP_KIND]) != TEX_NONE)
-             or (V.has_bump_map and int(mat[MAT_BUMP_MAP_KIND]) != TEX_NONE))
-    return mode, kind, tex_kind, tex_id, spec_kind, spec_id, lod_span, bumpy
-
-
 @njit(cache=True, forceinline=True, error_model="numpy")
-def plane_gradients(fa, dfdx, dfdy, screen, sattrs, ia, ib, ic, area2, lo, hi):
-    """Triangle setup: the value at vertex a and the gradients d/dx, d/dy of depth, q and
-    the interpolant rows [lo, hi), into ``interp``."""
-    ax, ay = screen[ia, 0], screen[ia, 1]
-    inv = 1.0 / area2
-    e1x, e1y = screen[ib, 0] - ax, screen[ib, 1] - ay
-    e2x, e2y = screen[ic, 0] - ax, screen[ic, 1] - ay
-    for r in range(hi):
-        if ROW_ATTR <= r < lo:
-            continue
-        if r == ROW_Z:
-            va, vb, vc = screen[ia, 2], screen[ib, 2], screen[ic, 2]
-        elif r == ROW_Q:
-            va, vb, vc = screen[ia, 3], screen[ib, 3], screen[ic, 3]
-        else:
-            a = r - ROW_ATTR
-            va, vb, vc = sattrs[ia, a], sattrs[ib, a], sattrs[ic, a]
-        fa[r] = va
-        dfdx[r] = ((vb - va) * e2y - (vc - va) * e1y) * inv
-        dfdy[r] = ((vc - va) * e1x - (vb - va) * e2x) * inv
+def plane_gradient(va, vb, vc, e1x, e1y, e2x, e2y, inv):
+    """Triangle setup of one interpolant: its gradients (d/dx, d/dy) over the screen from
+    its values at the vertices a, b, c; e1 = b - a, e2 = c - a, inv = 1 / (e1 x e2)."""
+    return (((vb - va) * e2y - (vc - va) * e1y) * inv,
+            ((vc - va) * e1x - (vb - va) * e2x) * inv)
 
 
 # ------------------------------------------------------------------ edge walking
@@ -504,21 +474,22 @@ def view_toward(span, R, k, ex, ey, ez, need_pos):
 
 
 @njit(cache=True, forceinline=True)
-def view_along(span, R, k, view_dir):
-    """The view vector of an orthographic camera: view_dir, at every pixel."""
-    span[R.view_vec, k] = view_dir[0]
-    span[R.view_vec + 1, k] = view_dir[1]
-    span[R.view_vec + 2, k] = view_dir[2]
+def view_along(span, R, k, vx, vy, vz):
+    """The view vector of an orthographic camera: the view direction, at every pixel."""
+    span[R.view_vec, k] = vx
+    span[R.view_vec + 1, k] = vy
+    span[R.view_vec + 2, k] = vz
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
 def interpolate_span(span, R, V, n, i_first, ax, zbuf, dflat, d0, vis, interp, lo, hi,
-                     need_w, has_uv, lit, view, camera):
+                     need_w, has_uv, lit, view, eye3, view3, ortho):
     """Span interpolation and depth test of a long span: each stage over the whole span,
     a pass per stage (the kernel runs the same stages pixel by pixel on short spans).
-    Called once per span, so its bundles ``interp`` and ``camera`` cost nothing."""
+    ``interp`` bundles the triangle's planes (the thread's own arrays); the eye and the
+    view direction come as numbers (eye3, view3), not the shared arrays (see the module
+    docstring)."""
     _, dfdx, dfdy, cur = interp
-    eye, view_dir, ortho, _ = camera
     for k in range(n):
         span_offset(span, R, k, i_first, ax)
     if zbuf:
@@ -556,9 +527,9 @@ def interpolate_span(span, R, V, n, i_first, ax, zbuf, dflat, d0, vis, interp, l
     if view:
         if ortho:
             for k in range(n):
-                view_along(span, R, k, view_dir)
+                view_along(span, R, k, view3[0], view3[1], view3[2])
         else:
-            ex, ey, ez = eye[0], eye[1], eye[2]
+            ex, ey, ez = eye3
             for k in range(n):
                 view_toward(span, R, k, ex, ey, ez, V.need_pos)
                 unit_vector(span, R.view_vec, k)
@@ -703,7 +674,6 @@ def raster_kernel(variant):
         height = colour.shape[0]
         width = colour.shape[1]
         dflat = depth.reshape(-1)
-        camera = (eye, view_dir, ortho, view_rot)
         # The interpolants of the current triangle, by SpanRows row: value at vertex a,
         # d/dx, d/dy, and the value on the current scanline at x_a.
         interp = (np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP),
@@ -726,7 +696,9 @@ def raster_kernel(variant):
             for s in range(band_start[b], band_start[b + 1]):
                 # -------- triangle setup
                 t = band_tris[s]
-                ia, ib, ic = sort_by_y(screen, tris[t, 0], tris[t, 1], tris[t, 2])
+                i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
+                ia, ib, ic = sort_by_y(i0, screen[i0, 1], i1, screen[i1, 1], i2,
+                                       screen[i2, 1])
                 ax, ay = screen[ia, 0], screen[ia, 1]
                 bx, by = screen[ib, 0], screen[ib, 1]
                 cx, cy = screen[ic, 0], screen[ic, 1]
@@ -737,11 +709,25 @@ def raster_kernel(variant):
                 j_end = min(first_centre_at_or_after(cy), y1)
                 if j_first >= j_end:
                     continue
+                # What the material runs: its triangle kind (so its interpolant rows),
+                # the kind and index of its colour texture and specular map, whether its
+                # colour texture is a trilinear image (whose level of detail long spans
+                # take a span at a time), whether a map changes its normal per pixel.
                 if tri_mat[t] != last_mat:
                     last_mat = tri_mat[t]
                     mat = materials[last_mat]
-                mode, kind, tex_kind, tex_id, spec_kind, spec_id, lod_span, bumpy_mat = (
-                    material_setup(mat, tex_table, V))
+                mode = int(mat[MAT_MODE])
+                kind = _kind(mode)
+                tex_kind = int(mat[MAT_TEXTURE_KIND]) if TEXTURED else TEX_NONE
+                tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
+                lod_span = (NEED_LOD and tex_kind == TEX_IMAGE
+                            and tex_table[tex_id, textures.TEX_FILTER]
+                            == textures.FILTER_TRILINEAR)
+                spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if SPEC_MAP else TEX_NONE
+                spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
+                bumpy_mat = BUMPY and (
+                    (NORMAL_MAP and int(mat[MAT_NORMAL_MAP_KIND]) != TEX_NONE)
+                    or (BUMP_MAP and int(mat[MAT_BUMP_MAP_KIND]) != TEX_NONE))
                 if kind == KIND_CONST:
                     lo, hi = R0_LO, R0_HI
                 elif kind == KIND_VCOLOR:
@@ -753,7 +739,22 @@ def raster_kernel(variant):
                 need_w = PERSP and (kind != KIND_CONST or has_uv or has_obj)
                 lit = HAS_PIXEL and kind == KIND_PIXEL
                 view = lit and not (LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP))
-                plane_gradients(fa, dfdx, dfdy, screen, sattrs, ia, ib, ic, area2, lo, hi)
+                # The planes of depth, q and the interpolant rows [lo, hi).
+                inv = 1.0 / area2
+                e1x, e1y = bx - ax, by - ay
+                e2x, e2y = cx - ax, cy - ay
+                for r in range(hi):
+                    if ROW_ATTR <= r < lo:
+                        continue
+                    if r == ROW_Z:
+                        va, vb, vc = screen[ia, 2], screen[ib, 2], screen[ic, 2]
+                    elif r == ROW_Q:
+                        va, vb, vc = screen[ia, 3], screen[ib, 3], screen[ic, 3]
+                    else:
+                        a = r - ROW_ATTR
+                        va, vb, vc = sattrs[ia, a], sattrs[ib, a], sattrs[ic, a]
+                    fa[r] = va
+                    dfdx[r], dfdy[r] = plane_gradient(va, vb, vc, e1x, e1y, e2x, e2y, inv)
 
                 # -------- edge walking
                 long_left = area2 > 0.0
@@ -796,7 +797,9 @@ def raster_kernel(variant):
                     d0 = j * width + i_first
                     if long_span:
                         interpolate_span(span, R, V, n, i_first, ax, ZBUF, dflat, d0, vis,
-                                         interp, lo, hi, need_w, has_uv, lit, view, camera)
+                                         interp, lo, hi, need_w, has_uv, lit, view,
+                                         (eye[0], eye[1], eye[2]),
+                                         (view_dir[0], view_dir[1], view_dir[2]), ortho)
                     else:
                         for k in range(n):   # the same stages, pixel by pixel
                             span_offset(span, R, k, i_first, ax)
@@ -822,7 +825,8 @@ def raster_kernel(variant):
                                 unit_vector(span, R.normal, k)
                             if view:
                                 if ortho:
-                                    view_along(span, R, k, view_dir)
+                                    view_along(span, R, k, view_dir[0], view_dir[1],
+                                               view_dir[2])
                                 else:
                                     view_toward(span, R, k, eye[0], eye[1], eye[2], NEED_POS)
                                     unit_vector(span, R.view_vec, k)
