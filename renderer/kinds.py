@@ -66,3 +66,14 @@ PRIMITIVE_TYPES = ("cube", "box", "sphere", "plane", "cylinder", "torus", "torus
 #: procedural texture: ``colour`` is 3 numbers >= 0, ``colourmap`` a list of 2 to 8 stops
 #: [t, [r, g, b]] (procedural textures only).
 PARAM_KINDS = ("float", "int", "vec3", "colour", "colourmap")
+
+# --- raster: texture kinds ------------------------------------------------------------
+# What a material's map column refers to (the *_KIND columns of a material row; the
+# column beside it holds the index): nothing, an image of the scene's TexturePack
+# (renderer/textures.py), or a row of the scene's procedural table
+# (renderer/procedural.py). TEX_NONE is 0, so a row of zeros has no maps.
+
+TEX_NONE = 0
+TEX_IMAGE = 1
+TEX_PROCEDURAL = 2
+TEXTURE_KINDS = {"none": TEX_NONE, "image": TEX_IMAGE, "procedural": TEX_PROCEDURAL}

@@ -1,12 +1,23 @@
-"""Per-triangle scanline kernels: edge walking, spans, depth test and shading.
+"""The raster kernel: one triangle at a time, as the classic scanline rasteriser draws it.
 
-One triangle is drawn as the classic scanline rasteriser draws it:
+``raster_kernel(variant)`` builds the band kernel of a scene's Variant. It reads top to
+bottom as the stages of the pipeline, each a small function of its own here:
 
-1. sort its vertices by y (a on top, c at the bottom, b in between);
-2. walk the long edge a-c and the short edges a-b then b-c one scanline at a time, with
-   the per-scanline slopes dx/dy of the left and right edges (dx_L, dx_R);
-3. fill each span between them from left to right, stepping every interpolant by its
-   per-pixel increment d/dx.
+1. **triangle setup** (:func:`sort_by_y`, :func:`plane_gradient`): the vertices sorted
+   by y (a on top, c at the bottom, b in between), what the material runs, and the plane
+   gradients of every interpolant the triangle uses;
+2. **edge walking** (:func:`edge_setup`, :func:`span_ends`): the long edge a-c and the
+   short edges a-b then b-c walked one scanline at a time by their slopes dx/dy, and the
+   ends of each span settled by the exact edge functions;
+3. **span interpolation** (:func:`span_offset`, :func:`perspective_w`,
+   :func:`attribute`, :func:`uv_derivatives`, :func:`unit_vector`,
+   :func:`view_toward`): every interpolant at every pixel centre of the span, divided by
+   q = 1/w, the texture coordinates' derivatives, the unit normal, the unit view vector;
+4. **depth test** (:func:`depth_test`);
+5. **lighting** (:func:`triangle_light`, :func:`vertex_light`, shading.light_span a
+   span at a time and :func:`span_light`, or shading.light_terms a pixel at a time);
+6. **texel fetch** (textures.lod_span a span at a time, textures.sample_level,
+   textures.sample, procedural.evaluate_at), and the colour written.
 
 Pixel centres sit at (i + 0.5, j + 0.5). The fill rule is the top-left rule: a scanline
 j is covered when y_top <= j + 0.5 < y_bottom, a pixel when x_L <= i + 0.5 < x_R. The
@@ -23,21 +34,57 @@ per pixel: perspective-correct interpolation (Heckbert and Moreton, "Interpolati
 polygon texture mapping and shading", 1991). With ``perspective_correct: false`` they
 arrive undivided and are used as interpolated (affine).
 
+One index space: a :class:`SpanRows` names the rows of a span. Row r of the interpolant
+arrays (value at a, d/dx, d/dy, value on the scanline) and row r of the span table hold
+the same quantity (depth and q, then the attribute slots of the variant's Layout), and
+the scratch rows of a span (x - x_a, w, the derivatives, the view vector, ...) follow,
+named there too.
+
+One span path: each span stage computes one value of one pixel, with no branch and no
+loop. A long span runs each stage over the whole span, a pass per stage
+(:func:`interpolate_span`), which LLVM vectorises; a short one (where a pass per stage
+costs more than it saves) runs the same stages a pixel at a time and skips the pixels
+that fail the depth test. Both give the same bits.
+
 The scene's choices (the shading kinds present, perspective or affine, z-buffer or
 painter) are closure constants of the kernel, so each scene gets one compiled with exactly
-the branches it uses (see renderer/variants.py).
+the branches it uses (see renderer/variants.py): a stage the variant does not run is
+never called, so never compiled. Inside a stage, the flags it needs arrive as the
+Variant itself (a tuple of constants) and fold away once the stage is inlined.
+
+Inputs: the kernel keeps its flat signature (the pipeline, renderer/precompile.py and
+the tests call it so). Bundles are used where they cost nothing: ``interp`` = (fa,
+dfdx, dfdy, cur), the interpolant planes of the current triangle (the thread's own
+arrays), the SpanRows ``R`` and the Variant ``V`` (tuples of constants), the eye and
+view direction as tuples of numbers. Every other stage takes the few arrays it reads,
+or only numbers, and the per-pixel and per-triangle schedules are written out in the
+kernel, calling the stages directly. That is for speed, measured: an inlined function
+that takes arrays increfs them on entry and decrefs them on exit (Numba's reference
+counting, atomic operations), and Numba removes such pairs only where nothing branches
+or loops between them; on the arrays the threads share (screen, materials, the depth
+buffer, the lights, the textures) the atomics also contend between cores. A
+straight-line stage called per pixel costs nothing; functions with loops or calls,
+called per pixel or per triangle with bundles of arrays, made heavy.yaml 1.4 times
+slower and a flat and gouraud mesh 17 times slower in raster and shade.
+
+Maps are named by kind (renderer/kinds.py) in the material table: a kind column and an
+index column per map.
 """
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from .. import procedural, shading, textures
-from ..shading import (GOURAUD, MAT_BUMP_MAP, MAT_BUMP_STRENGTH, MAT_LIGHT_MAP,
-                       MAT_LIGHT_MAP_S, MAT_MODE, MAT_NORMAL_MAP, MAT_NORMAL_MATRIX,
-                       MAT_NORMAL_SPACE, MAT_SPECULAR_MAP, MAT_TEXTURE, MATCAP, NORMAL_TANGENT,
-                       PHONG, PHONG_MAP)
+from ..kinds import TEX_IMAGE, TEX_NONE, TEX_PROCEDURAL
+from ..shading import (GOURAUD, MAT_BUMP_MAP, MAT_BUMP_MAP_KIND, MAT_BUMP_STRENGTH,
+                       MAT_LIGHT_MAP, MAT_LIGHT_MAP_S, MAT_LIGHT_MAP_S_KIND, MAT_MODE,
+                       MAT_NORMAL_MAP, MAT_NORMAL_MAP_KIND, MAT_NORMAL_MATRIX,
+                       MAT_NORMAL_SPACE, MAT_SPECULAR_MAP, MAT_SPECULAR_MAP_KIND,
+                       MAT_TEXTURE, MAT_TEXTURE_KIND, MATCAP, NORMAL_TANGENT, PHONG,
+                       PHONG_MAP)
 from ..tolerances import BAND_ROWS, MIN_NORMAL_LENGTH, MIN_SCREEN_AREA
 from .predicates import edge_sign
 
@@ -45,20 +92,81 @@ from .predicates import edge_sign
 COUNT_FRAGMENTS, COUNT_SHADED = 0, 1
 
 _MAX_INTERP = 32
-#: Spans at least this long are interpolated a pass per interpolant and lit by
-#: shading.light_span (vectorised); shorter ones pixel by pixel. Both give the same bits.
+#: Spans at least this long run each span stage over the whole span (vectorised) and are
+#: lit by shading.light_span; shorter ones run the same stages pixel by pixel. Both give
+#: the same bits.
 _SPAN_VECTOR_MIN = 16
+
+# Triangle kinds: what a triangle's material interpolates.
+KIND_CONST = 0   # one colour per triangle (unlit, flat)
+KIND_VCOLOR = 1  # colours interpolated (gouraud)
+KIND_PIXEL = 2   # shaded per pixel (phong, phong_map, matcap)
+
+#: The first two rows: depth z/w and q = 1/w. The attribute slots follow.
+ROW_Z, ROW_Q, ROW_ATTR = 0, 1, 2
+
+
+class SpanRows(NamedTuple):
+    """The rows of a span, one index space for interpolants and span table (-1: absent).
+
+    Rows z and q are interpolants only (the depth is tested as it is interpolated); the
+    attribute rows are ROW_ATTR + the Layout's slot; the scratch rows follow.
+    """
+
+    z: int
+    q: int
+    col_d: int
+    col_s: int
+    uv: int
+    obj: int
+    normal: int
+    pos: int
+    tangent: int
+    interp: int        # interpolant rows: [0, interp)
+    const_range: tuple   # the interpolant rows of each triangle kind, past z and q
+    vcolor_range: tuple
+    pixel_range: tuple
+    dx: int            # x - x_a of each pixel centre
+    w: int             # 1/q (1 where nothing is divided)
+    duv: int           # 4 rows: du/dx, dv/dx, du/dy, dv/dy
+    view_vec: int      # 3 rows: the unit view vector
+    light: int         # 6 rows: D and S of shading.light_span
+    light_scratch: int  # 4 rows: shading.light_span's scratch
+    lod: int           # 2 rows: textures.lod_span's mip level and blend weight
+    size: int
+
+
+def span_rows(layout):
+    """The SpanRows of a variant's attribute Layout."""
+
+    def row(slot):
+        return ROW_ATTR + slot if slot >= 0 else -1
+
+    def rows(pair):
+        return (ROW_ATTR + pair[0], ROW_ATTR + pair[1])
+
+    at = ROW_ATTR + layout.size
+    scratch = {}
+    for name, height in (("dx", 1), ("w", 1), ("duv", 4), ("view_vec", 3), ("light", 6),
+                         ("light_scratch", 4), ("lod", 2)):
+        scratch[name] = at
+        at += height
+    return SpanRows(z=ROW_Z, q=ROW_Q, col_d=row(layout.col_d), col_s=row(layout.col_s),
+                    uv=row(layout.uv), obj=row(layout.obj), normal=row(layout.normal),
+                    pos=row(layout.pos), tangent=row(layout.tangent),
+                    interp=ROW_ATTR + layout.size, const_range=rows(layout.const_range),
+                    vcolor_range=rows(layout.vcolor_range),
+                    pixel_range=rows(layout.pixel_range), size=at, **scratch)
 
 
 @njit(cache=True)
 def _kind(mode):
-    """0: one colour per triangle (unlit, flat); 1: colours interpolated (gouraud);
-    2: shaded per pixel (phong, phong_map, matcap)."""
+    """The triangle kind (KIND_*) of a shading mode."""
     if mode == GOURAUD:
-        return 1
+        return KIND_VCOLOR
     if mode == PHONG or mode == PHONG_MAP or mode == MATCAP:
-        return 2
-    return 0
+        return KIND_PIXEL
+    return KIND_CONST
 
 
 @njit(cache=True)
@@ -105,15 +213,15 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
     m = 2 texel - 1 and B = handedness * N x T, T made orthogonal to N (Gram-Schmidt). Object space:
     n' = (normal matrix) m. Bump map: n' = N - strength (dh/du T + dh/dv B), h the map's
     luminance (Blinn, "Simulation of wrinkled surfaces", 1978). A procedural bump map
-    (index -2 - row) is a height field over object space: its gradient g goes to world
-    space by the normal matrix and n' = N - strength (g - (g.N) N), its surface part.
+    is a height field over object space: its gradient g goes to world space by the
+    normal matrix and n' = N - strength (g - (g.N) N), its surface part.
     """
-    nm = int(mat[MAT_NORMAL_MAP]) if normal_map else -1
-    bm = int(mat[MAT_BUMP_MAP]) if bump_map else -1
-    if nm == -1 and bm == -1:
+    nm = int(mat[MAT_NORMAL_MAP_KIND]) if normal_map else TEX_NONE
+    bm = int(mat[MAT_BUMP_MAP_KIND]) if bump_map else TEX_NONE
+    if nm == TEX_NONE and bm == TEX_NONE:
         return nx, ny, nz
-    if nm == -1 and bm <= -2:
-        gx, gy, gz = procedural.height_gradient_at(proc, -2 - bm, ox, oy, oz)
+    if nm == TEX_NONE and bm == TEX_PROCEDURAL:
+        gx, gy, gz = procedural.height_gradient_at(proc, int(mat[MAT_BUMP_MAP]), ox, oy, oz)
         o = MAT_NORMAL_MATRIX
         wx = mat[o] * gx + mat[o + 1] * gy + mat[o + 2] * gz
         wy = mat[o + 3] * gx + mat[o + 4] * gy + mat[o + 5] * gz
@@ -130,9 +238,9 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
         bx = sign * (ny * tz - nz * ty)
         by = sign * (nz * tx - nx * tz)
         bz = sign * (nx * ty - ny * tx)
-    if nm >= 0:
-        r, g, b = textures.sample(texels, levels, tex_table, tex_scales, nm, u, v, dudx,
-                                  dvdx, dudy, dvdy)
+    if nm == TEX_IMAGE:
+        r, g, b = textures.sample(texels, levels, tex_table, tex_scales,
+                                  int(mat[MAT_NORMAL_MAP]), u, v, dudx, dvdx, dudy, dvdy)
         mx, my, mz = 2.0 * r - 1.0, 2.0 * g - 1.0, 2.0 * b - 1.0
         if int(mat[MAT_NORMAL_SPACE]) == NORMAL_TANGENT:
             return shading.normalize3(tx * mx + bx * my + nx * mz,
@@ -142,7 +250,8 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
         return shading.normalize3(mat[o] * mx + mat[o + 1] * my + mat[o + 2] * mz,
                                   mat[o + 3] * mx + mat[o + 4] * my + mat[o + 5] * mz,
                                   mat[o + 6] * mx + mat[o + 7] * my + mat[o + 8] * mz)
-    hu, hv = textures.sample_height_gradient(texels, levels, tex_table, tex_scales, bm, u, v)
+    hu, hv = textures.sample_height_gradient(texels, levels, tex_table, tex_scales,
+                                             int(mat[MAT_BUMP_MAP]), u, v)
     k = mat[MAT_BUMP_STRENGTH]
     return shading.normalize3(nx - k * (hu * tx + hv * bx), ny - k * (hu * ty + hv * by),
                               nz - k * (hu * tz + hv * bz))
@@ -183,7 +292,7 @@ def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales)
     db = (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
           + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2])
     sr = sg = sb = 0.0
-    if sid >= 0:
+    if int(mat[MAT_LIGHT_MAP_S_KIND]) == TEX_IMAGE:
         base = levels[tex_table[sid, textures.TEX_FIRST_LEVEL], textures.LEVEL_OFFSET]
         sr = (w00 * texels[base + k00, 0] + w10 * texels[base + k10, 0]
               + w01 * texels[base + k01, 0] + w11 * texels[base + k11, 0])
@@ -194,48 +303,347 @@ def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales)
     return dr, dg, db, sr, sg, sb
 
 
+# ------------------------------------------------------------------ triangle setup
+
+
+@njit(cache=True, forceinline=True)
+def sort_by_y(ia, ya, ib, yb, ic, yc):
+    """The vertex indices sorted by their y: a on top, c at the bottom."""
+    if yb < ya:
+        ia, ib = ib, ia
+        ya, yb = yb, ya
+    if yc < yb:
+        ib, ic = ic, ib
+        yb, yc = yc, yb
+        if yb < ya:
+            ia, ib = ib, ia
+    return ia, ib, ic
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def plane_gradient(va, vb, vc, e1x, e1y, e2x, e2y, inv):
+    """Triangle setup of one interpolant: its gradients (d/dx, d/dy) over the screen from
+    its values at the vertices a, b, c; e1 = b - a, e2 = c - a, inv = 1 / (e1 x e2)."""
+    return (((vb - va) * e2y - (vc - va) * e1y) * inv,
+            ((vc - va) * e1x - (vb - va) * e2x) * inv)
+
+
+# ------------------------------------------------------------------ edge walking
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def edge_setup(ax, ay, bx, by, cx, cy, j_first, j_end):
+    """The edges: the long one a-c, the short ones a-b (upper) and b-c (lower), each
+    started at its first scanline in rows [j_first, j_end), to be stepped by dx/dy.
+    Returns (s_ac, x_ac, j_mid, s_ab, x_ab, s_bc, x_bc): the slopes and first x, and the
+    first row below b."""
+    s_ac = (cx - ax) / (cy - ay)
+    x_ac = ax + (j_first + 0.5 - ay) * s_ac
+    j_mid = first_centre_at_or_after(by)
+    s_ab = 0.0
+    x_ab = 0.0
+    if j_first < j_mid:
+        s_ab = (bx - ax) / (by - ay)
+        x_ab = ax + (j_first + 0.5 - ay) * s_ab
+    s_bc = 0.0
+    x_bc = 0.0
+    j_low = max(j_mid, j_first)
+    if j_low < j_end:
+        s_bc = (cx - bx) / (cy - by)
+        x_bc = bx + (j_low + 0.5 - by) * s_bc
+    return s_ac, x_ac, j_mid, s_ab, x_ab, s_bc, x_bc
+
+
+@njit(cache=True, forceinline=True)
+def span_ends(xl, xr, lpx, lpy, lqx, lqy, rpx, rpy, rqx, rqy, yc, ax, width):
+    """[i_first, i_end): the pixels of row centre ``yc`` between the left edge lp-lq
+    (walked x ``xl``) and the right edge rp-rq (``xr``).
+
+    The walked x is within rounding of the edge; the exact signs of the edge functions
+    settle the end pixels: a centre on a left edge is in (sign >= 0), one on a right edge
+    is out (sign < 0 is in). Both are monotonic in x along the row, so the steps end; the
+    estimates are clamped to the image first (the scissor).
+    """
+    if xl != xl:  # NaN from a slope of a near-horizontal needle: the
+        xl = ax   # edge functions below find the true end either way
+    if xr != xr:
+        xr = ax
+    i_first = min(max(first_centre_at_or_after(max(xl, -1.0)), 0), width)
+    while i_first > 0 and edge_sign(lpx, lpy, lqx, lqy, i_first - 0.5, yc) >= 0:
+        i_first -= 1
+    while i_first < width and edge_sign(lpx, lpy, lqx, lqy, i_first + 0.5, yc) < 0:
+        i_first += 1
+    i_end = min(max(first_centre_at_or_after(min(xr, width + 1.0)), 0), width)
+    while i_end > i_first and edge_sign(rpx, rpy, rqx, rqy, i_end - 0.5, yc) >= 0:
+        i_end -= 1
+    while i_end < width and edge_sign(rpx, rpy, rqx, rqy, i_end + 0.5, yc) < 0:
+        i_end += 1
+    return i_first, i_end
+
+
+# ------------------------------------------------------------------ span stages
+# Each computes one value of one pixel k of the span, in rows of the span table, with no
+# branch and no loop: a long span runs each over the whole span, a pass per stage
+# (interpolate_span), which LLVM vectorises; a short one runs them pixel by pixel (in the
+# kernel: see the module docstring for why there). One implementation of each stage, the
+# same operations either way.
+
+
+@njit(cache=True, forceinline=True)
+def span_offset(span, R, k, i_first, ax):
+    """x - x_a at pixel k's centre, into row R.dx."""
+    span[R.dx, k] = (i_first + k) + 0.5 - ax
+
+
+@njit(cache=True, forceinline=True)
+def depth_test(span, R, k, dflat, d0, z0, dz, vis):
+    """Depth test: pixel k's depth z0 + dz (x - x_a) against the z-buffer (flat, from
+    index ``d0``), kept where nearer; vis[k] says whether."""
+    z = z0 + dz * span[R.dx, k]
+    old = dflat[d0 + k]
+    ok = not z >= old
+    vis[k] = ok
+    dflat[d0 + k] = z if ok else old
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def perspective_w(span, R, k, q0, dq):
+    """w = 1/q at pixel k, into row R.w (the row holds 1 where nothing is divided)."""
+    span[R.w, k] = 1.0 / (q0 + dq * span[R.dx, k])
+
+
+@njit(cache=True, forceinline=True)
+def attribute(span, R, r, k, a0, da):
+    """Interpolant row r at pixel k: the plane a0 + da (x - x_a), divided by q."""
+    span[r, k] = (a0 + da * span[R.dx, k]) * span[R.w, k]
+
+
+@njit(cache=True, forceinline=True)
+def uv_derivatives(span, R, k, dux, dvx, duy, dvy, dqx, dqy):
+    """du/dx, dv/dx, du/dy, dv/dy at pixel k, into rows R.duv..R.duv+3. u = U / q with
+    U = u q and q screen-linear, so by the quotient rule du/dx = (dU/dx - u dq/dx) / q,
+    exactly. (Affine: the plane's own gradients, the same at every pixel.)"""
+    w = span[R.w, k]
+    u = span[R.uv, k]
+    v = span[R.uv + 1, k]
+    span[R.duv, k] = (dux - u * dqx) * w
+    span[R.duv + 1, k] = (dvx - v * dqx) * w
+    span[R.duv + 2, k] = (duy - u * dqy) * w
+    span[R.duv + 3, k] = (dvy - v * dqy) * w
+
+
+@njit(cache=True, forceinline=True)
+def uv_gradients(span, R, k, dux, dvx, duy, dvy):
+    """The affine texture coordinates' derivatives: the planes' gradients."""
+    span[R.duv, k] = dux
+    span[R.duv + 1, k] = dvx
+    span[R.duv + 2, k] = duy
+    span[R.duv + 3, k] = dvy
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def unit_vector(span, row, k):
+    """Rows row..row+2 of pixel k made unit length: shading.normalize3, without its
+    branch (a vector shorter than MIN_NORMAL_LENGTH gives 0)."""
+    x = span[row, k]
+    y = span[row + 1, k]
+    z = span[row + 2, k]
+    length = math.sqrt(x * x + y * y + z * z)
+    inv = 1.0 / length
+    small = length < MIN_NORMAL_LENGTH
+    span[row, k] = 0.0 if small else x * inv
+    span[row + 1, k] = 0.0 if small else y * inv
+    span[row + 2, k] = 0.0 if small else z * inv
+
+
+@njit(cache=True, forceinline=True)
+def view_toward(span, R, k, ex, ey, ez, need_pos):
+    """The view vector of a perspective camera at pixel k, eye - position (the eye
+    itself where lighting needs no position), into rows R.view_vec..+2; unit_vector
+    then makes it unit (shading.view_vector)."""
+    x = ex
+    y = ey
+    z = ez
+    if need_pos:
+        x = ex - span[R.pos, k]
+        y = ey - span[R.pos + 1, k]
+        z = ez - span[R.pos + 2, k]
+    span[R.view_vec, k] = x
+    span[R.view_vec + 1, k] = y
+    span[R.view_vec + 2, k] = z
+
+
+@njit(cache=True, forceinline=True)
+def view_along(span, R, k, vx, vy, vz):
+    """The view vector of an orthographic camera: the view direction, at every pixel."""
+    span[R.view_vec, k] = vx
+    span[R.view_vec + 1, k] = vy
+    span[R.view_vec + 2, k] = vz
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def interpolate_span(span, R, V, n, i_first, ax, zbuf, dflat, d0, vis, interp, lo, hi,
+                     need_w, has_uv, lit, view, eye3, view3, ortho):
+    """Span interpolation and depth test of a long span: each stage over the whole span,
+    a pass per stage (the kernel runs the same stages pixel by pixel on short spans).
+    ``interp`` bundles the triangle's planes (the thread's own arrays); the eye and the
+    view direction come as numbers (eye3, view3), not the shared arrays (see the module
+    docstring)."""
+    _, dfdx, dfdy, cur = interp
+    for k in range(n):
+        span_offset(span, R, k, i_first, ax)
+    if zbuf:
+        z0 = cur[R.z]
+        dz = dfdx[R.z]
+        for k in range(n):
+            depth_test(span, R, k, dflat, d0, z0, dz, vis)
+    if need_w:
+        q0 = cur[R.q]
+        dq = dfdx[R.q]
+        for k in range(n):
+            perspective_w(span, R, k, q0, dq)
+    else:
+        for k in range(n):
+            span[R.w, k] = 1.0
+    for r in range(lo, hi):
+        a0 = cur[r]
+        da = dfdx[r]
+        for k in range(n):
+            attribute(span, R, r, k, a0, da)
+    if has_uv and V.need_lod:
+        iu = R.uv
+        dux, dvx = dfdx[iu], dfdx[iu + 1]
+        duy, dvy = dfdy[iu], dfdy[iu + 1]
+        if V.perspective_correct:
+            dqx, dqy = dfdx[R.q], dfdy[R.q]
+            for k in range(n):
+                uv_derivatives(span, R, k, dux, dvx, duy, dvy, dqx, dqy)
+        else:
+            for k in range(n):
+                uv_gradients(span, R, k, dux, dvx, duy, dvy)
+    if lit:
+        for k in range(n):
+            unit_vector(span, R.normal, k)
+    if view:
+        if ortho:
+            for k in range(n):
+                view_along(span, R, k, view3[0], view3[1], view3[2])
+        else:
+            ex, ey, ez = eye3
+            for k in range(n):
+                view_toward(span, R, k, ex, ey, ez, V.need_pos)
+                unit_vector(span, R.view_vec, k)
+
+
+# ------------------------------------------------------------------ per pixel
+
+
+@njit(cache=True, forceinline=True)
+def pixel_inputs(span, R, k, has_uv, has_obj, need_lod):
+    """Pixel k's object-space position, texture coordinates and their derivatives
+    (zeros where the triangle has none)."""
+    ox = oy = oz = 0.0
+    if has_obj:
+        ox = span[R.obj, k]
+        oy = span[R.obj + 1, k]
+        oz = span[R.obj + 2, k]
+    u = v = 0.0
+    dudx = dvdx = dudy = dvdy = 0.0
+    if has_uv:
+        u = span[R.uv, k]
+        v = span[R.uv + 1, k]
+        if need_lod:
+            dudx = span[R.duv, k]
+            dvdx = span[R.duv + 1, k]
+            dudy = span[R.duv + 2, k]
+            dvdy = span[R.duv + 3, k]
+    return ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy
+
+
+@njit(cache=True, forceinline=True)
+def triangle_light(tri_colour, t):
+    """Lighting of a constant-colour triangle: its D and S (float64, exactly: D + S is
+    summed in float64)."""
+    return (float(tri_colour[t, 0]), float(tri_colour[t, 1]), float(tri_colour[t, 2]),
+            float(tri_colour[t, 3]), float(tri_colour[t, 4]), float(tri_colour[t, 5]))
+
+
+@njit(cache=True, forceinline=True)
+def vertex_light(span, R, k, has_s):
+    """Lighting of a gouraud triangle: the interpolated D (and S, when apart) of pixel k."""
+    sr = sg = sb = 0.0
+    if has_s:
+        sr = span[R.col_s, k]
+        sg = span[R.col_s + 1, k]
+        sb = span[R.col_s + 2, k]
+    return span[R.col_d, k], span[R.col_d + 1, k], span[R.col_d + 2, k], sr, sg, sb
+
+
+@njit(cache=True, forceinline=True)
+def span_light(span, R, k):
+    """Lighting a span at a time: pixel k's D and S as shading.light_span left them."""
+    rd = R.light
+    return (span[rd, k], span[rd + 1, k], span[rd + 2, k], span[rd + 3, k],
+            span[rd + 4, k], span[rd + 5, k])
+
+
+@njit(cache=True, forceinline=True)
+def span_vec3(span, row, k):
+    """The 3-vector in rows row..row+2 of pixel k (a normal, a position, a view vector)."""
+    return span[row, k], span[row + 1, k], span[row + 2, k]
+
+
+@njit(cache=True, forceinline=True)
+def pixel_tangent(span, R, k, need_tangent):
+    """Pixel k's interpolated tangent and handedness (zeros without tangents)."""
+    if need_tangent:
+        return span[R.tangent, k], span[R.tangent + 1, k], span[R.tangent + 2, k], \
+            span[R.tangent + 3, k]
+    return 0.0, 0.0, 0.0, 0.0
+
+
+@njit(cache=True, forceinline=True)
+def pixel_position(span, R, k, need_pos):
+    """Pixel k's world position (zeros where lighting needs none)."""
+    if need_pos:
+        return span[R.pos, k], span[R.pos + 1, k], span[R.pos + 2, k]
+    return 0.0, 0.0, 0.0
+
+
 @functools.lru_cache(maxsize=None)
 def raster_kernel(variant):
     """The band kernel of one ``Variant``, compiled with its flags as constants.
 
-    The flags and the attribute layout are closure constants: Numba folds them and prunes
-    the branches they switch off, and keys its on-disk cache on their values, so each
-    variant compiles once per machine (renderer/variants.py names the flags). The kernel
-    is one function, the triangle loop included, so that nothing but constants is closed
-    over.
+    The flags and the span rows are closure constants: Numba folds them and prunes the
+    branches they switch off (a stage the variant does not run is never called), and
+    keys its on-disk cache on the kernel's name, which names the variant, so each
+    variant compiles once per machine (renderer/variants.py names the flags). The stages
+    are module functions inlined into it; they get the flags they need as the Variant
+    itself, constant once inlined.
     """
-    lay = variant.layout()
+    V = variant
+    R = span_rows(variant.layout())
     HAS_VCOLOR = variant.has_vcolor
     HAS_PIXEL = variant.has_pixel
-    NEED_POS = variant.need_pos
     PERSP = variant.perspective_correct
     ZBUF = variant.zbuffer
     TEXTURED = variant.textured
     SPEC_MAP = variant.has_specular_map
-    BUMPY = variant.has_normal_map or variant.has_bump_map
+    LIGHT_MAP = variant.has_light_map
     NORMAL_MAP = variant.has_normal_map
     BUMP_MAP = variant.has_bump_map
+    BUMPY = NORMAL_MAP or BUMP_MAP
     TANGENT = variant.need_tangent
-    LIGHT_MAP = variant.has_light_map
+    NEED_POS = variant.need_pos
     NEED_UV = variant.need_uv
     NEED_LOD = variant.need_lod
     PROCEDURAL = variant.procedural
-    O_D, O_S, O_UV, O_N, O_P, O_T = lay.col_d, lay.col_s, lay.uv, lay.normal, lay.pos, lay.tangent
-    O_OBJ = lay.obj
-    HAS_S = lay.col_s >= 0
-    R0_LO, R0_HI = lay.const_range
-    R1_LO, R1_HI = lay.vcolor_range
-    R2_LO, R2_HI = lay.pixel_range
-    # Scratch rows past the attribute slots: x - x_a of the pixel centre, w = 1/q, the
-    # texture-coordinate derivatives, the unit view vector.
-    S_DX = lay.size
-    S_W = S_DX + 1
-    S_DUDX, S_DVDX, S_DUDY, S_DVDY = S_W + 1, S_W + 2, S_W + 3, S_W + 4
-    S_VX, S_VY, S_VZ = S_W + 5, S_W + 6, S_W + 7
-    S_D = S_VZ + 1   # D and S of span lighting (6 rows), then its 4 scratch rows
-    S_T = S_D + 6
-    S_LOD = S_T + 4  # the texture's mip level and blend weight: textures.lod_span
-    S_ROWS = S_LOD + 2
+    R_UV, R_OBJ = R.uv, R.obj
+    HAS_S = R.col_s >= 0
+    R0_LO, R0_HI = R.const_range
+    R1_LO, R1_HI = R.vcolor_range
+    R2_LO, R2_HI = R.pixel_range
+    S_ROWS = R.size
 
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
                      tri_mat, materials, colour, depth, clear, background, eye, view_dir,
@@ -250,27 +658,30 @@ def raster_kernel(variant):
         sattrs     : (N, A) float64 attributes (the variant's Layout) times q
                      (perspective) or as they are (affine)
         tris       : (T, 3) int32;  tri_colour : (T, 6) float32 D and S;  tri_mat : (T,) int32
+        materials  : (M, shading.MAT_SIZE) float64 material rows
         colour     : (H, W, 3) float32, written;  depth : (H, W) float64 (unused without ZBUF)
         clear      : clear each band's rows first (else draw over what the buffers hold)
         background : (3,) float64, the colour the rows are cleared to
         view_rot   : (3, 3) float64 world to view rotation (for phong maps and matcaps)
         texels, levels, tex_table, tex_scales : the scene's TexturePack arrays
-        proc       : (P, procedural.PARAMS_SIZE) float64 procedural texture rows; a map
-                     column of a material holds an image index >= 0, or -2 - row for a
-                     procedural texture, or -1 for none
+        proc       : (P, procedural.PARAMS_SIZE) float64 procedural texture rows (a map of
+                     kind TEX_PROCEDURAL indexes them)
         counts     : (2,) int64 COUNT_* totals, added to
+
+        The signature stays flat (the pipeline, renderer/precompile.py and the tests call
+        it so); see the module docstring for the bundles built here.
         """
         height = colour.shape[0]
         width = colour.shape[1]
-        # Interpolant 0 is depth, 1 is q = 1/w, 2 + k is attribute slot k.
-        fa = np.zeros(_MAX_INTERP)
-        dfdx = np.zeros(_MAX_INTERP)
-        dfdy = np.zeros(_MAX_INTERP)
-        cur = np.zeros(_MAX_INTERP)
-        # The scratch rows of one span: attribute slot a in row a, then S_* rows.
+        dflat = depth.reshape(-1)
+        # The interpolants of the current triangle, by SpanRows row: value at vertex a,
+        # d/dx, d/dy, and the value on the current scanline at x_a.
+        interp = (np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP),
+                  np.zeros(_MAX_INTERP))
+        fa, dfdx, dfdy, cur = interp
+        # The rows of one span, named by R (SpanRows).
         span = np.zeros((S_ROWS, width))
         vis = np.ones(width, np.bool_)
-        dflat = depth.reshape(-1)
         fragments = 0
         shaded = 0
         # The material row is re-taken only when the material changes: a row view updates
@@ -283,15 +694,11 @@ def raster_kernel(variant):
             y0 = b * BAND_ROWS
             y1 = min(y0 + BAND_ROWS, height)
             for s in range(band_start[b], band_start[b + 1]):
+                # -------- triangle setup
                 t = band_tris[s]
-                ia, ib, ic = tris[t, 0], tris[t, 1], tris[t, 2]
-                # Sort by y: a on top, c at the bottom.
-                if screen[ib, 1] < screen[ia, 1]:
-                    ia, ib = ib, ia
-                if screen[ic, 1] < screen[ib, 1]:
-                    ib, ic = ic, ib
-                    if screen[ib, 1] < screen[ia, 1]:
-                        ia, ib = ib, ia
+                i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
+                ia, ib, ic = sort_by_y(i0, screen[i0, 1], i1, screen[i1, 1], i2,
+                                       screen[i2, 1])
                 ax, ay = screen[ia, 0], screen[ia, 1]
                 bx, by = screen[ib, 0], screen[ib, 1]
                 cx, cy = screen[ic, 0], screen[ic, 1]
@@ -302,63 +709,57 @@ def raster_kernel(variant):
                 j_end = min(first_centre_at_or_after(cy), y1)
                 if j_first >= j_end:
                     continue
-
+                # What the material runs: its triangle kind (so its interpolant rows),
+                # the kind and index of its colour texture and specular map, whether its
+                # colour texture is a trilinear image (whose level of detail long spans
+                # take a span at a time), whether a map changes its normal per pixel.
                 if tri_mat[t] != last_mat:
                     last_mat = tri_mat[t]
                     mat = materials[last_mat]
                 mode = int(mat[MAT_MODE])
                 kind = _kind(mode)
-                if kind == 0:
+                tex_kind = int(mat[MAT_TEXTURE_KIND]) if TEXTURED else TEX_NONE
+                tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
+                lod_span = (NEED_LOD and tex_kind == TEX_IMAGE
+                            and tex_table[tex_id, textures.TEX_FILTER]
+                            == textures.FILTER_TRILINEAR)
+                spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if SPEC_MAP else TEX_NONE
+                spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
+                bumpy_mat = BUMPY and (
+                    (NORMAL_MAP and int(mat[MAT_NORMAL_MAP_KIND]) != TEX_NONE)
+                    or (BUMP_MAP and int(mat[MAT_BUMP_MAP_KIND]) != TEX_NONE))
+                if kind == KIND_CONST:
                     lo, hi = R0_LO, R0_HI
-                elif kind == 1:
+                elif kind == KIND_VCOLOR:
                     lo, hi = R1_LO, R1_HI
                 else:
                     lo, hi = R2_LO, R2_HI
-                has_uv = NEED_UV and lo <= O_UV < hi
-                has_obj = PROCEDURAL and lo <= O_OBJ < hi
-                tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
-                # A trilinear image texture, whose level of detail long spans take a
-                # span at a time.
-                lod_span = (NEED_LOD and tex_id >= 0 and tex_table[tex_id, textures.TEX_FILTER]
-                            == textures.FILTER_TRILINEAR)
-                spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
-                bumpy_mat = BUMPY and ((NORMAL_MAP and int(mat[MAT_NORMAL_MAP]) != -1)
-                                       or (BUMP_MAP and int(mat[MAT_BUMP_MAP]) != -1))
-                # Triangle setup: the plane gradients of every interpolant it uses.
+                has_uv = NEED_UV and lo <= R_UV < hi
+                has_obj = PROCEDURAL and lo <= R_OBJ < hi
+                need_w = PERSP and (kind != KIND_CONST or has_uv or has_obj)
+                lit = HAS_PIXEL and kind == KIND_PIXEL
+                view = lit and not (LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP))
+                # The planes of depth, q and the interpolant rows [lo, hi).
                 inv = 1.0 / area2
                 e1x, e1y = bx - ax, by - ay
                 e2x, e2y = cx - ax, cy - ay
-                for k in range(2 + hi):
-                    if 2 <= k < 2 + lo:
+                for r in range(hi):
+                    if ROW_ATTR <= r < lo:
                         continue
-                    if k == 0:
+                    if r == ROW_Z:
                         va, vb, vc = screen[ia, 2], screen[ib, 2], screen[ic, 2]
-                    elif k == 1:
+                    elif r == ROW_Q:
                         va, vb, vc = screen[ia, 3], screen[ib, 3], screen[ic, 3]
                     else:
-                        va, vb, vc = sattrs[ia, k - 2], sattrs[ib, k - 2], sattrs[ic, k - 2]
-                    fa[k] = va
-                    dfdx[k] = ((vb - va) * e2y - (vc - va) * e1y) * inv
-                    dfdy[k] = ((vc - va) * e1x - (vb - va) * e2x) * inv
+                        a = r - ROW_ATTR
+                        va, vb, vc = sattrs[ia, a], sattrs[ib, a], sattrs[ic, a]
+                    fa[r] = va
+                    dfdx[r], dfdy[r] = plane_gradient(va, vb, vc, e1x, e1y, e2x, e2y, inv)
 
-                # Edges: the long one a-c, the short ones a-b (upper) and b-c (lower),
-                # each started at its first scanline in these rows, then stepped by dx/dy.
+                # -------- edge walking
                 long_left = area2 > 0.0
-                s_ac = e2x / e2y
-                x_ac = ax + (j_first + 0.5 - ay) * s_ac
-                j_mid = first_centre_at_or_after(by)
-                s_ab = 0.0
-                x_ab = 0.0
-                if j_first < j_mid:
-                    s_ab = e1x / e1y
-                    x_ab = ax + (j_first + 0.5 - ay) * s_ab
-                s_bc = 0.0
-                x_bc = 0.0
-                j_low = max(j_mid, j_first)
-                if j_low < j_end:
-                    s_bc = (cx - bx) / (cy - by)
-                    x_bc = bx + (j_low + 0.5 - by) * s_bc
-
+                s_ac, x_ac, j_mid, s_ab, x_ab, s_bc, x_bc = edge_setup(ax, ay, bx, by, cx,
+                                                                       cy, j_first, j_end)
                 for j in range(j_first, j_end):
                     if j < j_mid:
                         x_short = x_ab
@@ -380,274 +781,133 @@ def raster_kernel(variant):
                         lpx, lpy, lqx, lqy = spx, spy, sqx, sqy
                         rpx, rpy, rqx, rqy = ax, ay, cx, cy
                     x_ac += s_ac
-                    # The walked x is within rounding of the edge; the exact signs of
-                    # the edge functions settle the end pixels: a centre on a left edge
-                    # is in (sign >= 0), one on a right edge is out (sign < 0 is in).
-                    # Both are monotonic in x along the row, so the steps end; the
-                    # estimates are clamped to the image first (the scissor).
                     yc = j + 0.5
-                    if xl != xl:  # NaN from a slope of a near-horizontal needle: the
-                        xl = ax   # edge functions below find the true end either way
-                    if xr != xr:
-                        xr = ax
-                    i_first = min(max(first_centre_at_or_after(max(xl, -1.0)), 0), width)
-                    while i_first > 0 and edge_sign(lpx, lpy, lqx, lqy, i_first - 0.5,
-                                                    yc) >= 0:
-                        i_first -= 1
-                    while i_first < width and edge_sign(lpx, lpy, lqx, lqy, i_first + 0.5,
-                                                        yc) < 0:
-                        i_first += 1
-                    i_end = min(max(first_centre_at_or_after(min(xr, width + 1.0)), 0), width)
-                    while i_end > i_first and edge_sign(rpx, rpy, rqx, rqy, i_end - 0.5,
-                                                        yc) >= 0:
-                        i_end -= 1
-                    while i_end < width and edge_sign(rpx, rpy, rqx, rqy, i_end + 0.5,
-                                                      yc) < 0:
-                        i_end += 1
+                    i_first, i_end = span_ends(xl, xr, lpx, lpy, lqx, lqy, rpx, rpy, rqx,
+                                               rqy, yc, ax, width)
                     if i_first >= i_end:
                         continue
-                    # The span, in two passes. First, with no branches, so that LLVM
-                    # vectorises it: the depth test, and every interpolant the triangle
-                    # uses at every pixel centre, as the plane f_row + df/dx (x - x_a),
-                    # divided by q, into a row of the scratch table; the normal made unit,
-                    # the view vector, the texture-coordinate derivatives.
+
+                    # -------- span interpolation and depth test
                     n = i_end - i_first
                     fragments += n
                     long_span = n >= _SPAN_VECTOR_MIN
                     dy0 = yc - ay
-                    for k in range(2 + hi):
-                        cur[k] = fa[k] + dfdy[k] * dy0
-                    need_w = PERSP and (kind != 0 or has_uv or has_obj)
-                    lit = HAS_PIXEL and kind == 2
-                    view = lit and not (LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP))
-                    # Lit a span at a time (the same arithmetic, vectorised) unless the
-                    # normal comes from a map per pixel.
-                    span_lit = view and long_span and not bumpy_mat
-                    if not long_span:
-                        # A short span: the same values, one pixel at a time (a pass per
-                        # interpolant costs more than it saves here), hidden pixels skipped.
-                        d0 = j * width + i_first
-                        for k in range(n):
-                            dx = (i_first + k) + 0.5 - ax
-                            if ZBUF:
-                                z = cur[0] + dfdx[0] * dx
-                                old = dflat[d0 + k]
-                                ok = not z >= old
-                                vis[k] = ok
-                                dflat[d0 + k] = z if ok else old
-                                if not ok:
-                                    continue
-                            w = 1.0 / (cur[1] + dfdx[1] * dx) if need_w else 1.0
-                            span[S_W, k] = w
-                            for a in range(lo, hi):
-                                span[a, k] = (cur[2 + a] + dfdx[2 + a] * dx) * w
-                            if has_uv and NEED_LOD:
-                                iu = 2 + O_UV
-                                if PERSP:
-                                    u = span[O_UV, k]
-                                    v = span[O_UV + 1, k]
-                                    span[S_DUDX, k] = (dfdx[iu] - u * dfdx[1]) * w
-                                    span[S_DVDX, k] = (dfdx[iu + 1] - v * dfdx[1]) * w
-                                    span[S_DUDY, k] = (dfdy[iu] - u * dfdy[1]) * w
-                                    span[S_DVDY, k] = (dfdy[iu + 1] - v * dfdy[1]) * w
-                                else:
-                                    span[S_DUDX, k] = dfdx[iu]
-                                    span[S_DVDX, k] = dfdx[iu + 1]
-                                    span[S_DUDY, k] = dfdy[iu]
-                                    span[S_DVDY, k] = dfdy[iu + 1]
-                            if lit:
-                                x, y, z = shading.normalize3(span[O_N, k], span[O_N + 1, k],
-                                                             span[O_N + 2, k])
-                                span[O_N, k] = x
-                                span[O_N + 1, k] = y
-                                span[O_N + 2, k] = z
-                            if view:
-                                px = py = pz = 0.0
-                                if NEED_POS:
-                                    px, py, pz = span[O_P, k], span[O_P + 1, k], span[O_P + 2, k]
-                                x, y, z = shading.view_vector(px, py, pz, eye, view_dir, ortho)
-                                span[S_VX, k] = x
-                                span[S_VY, k] = y
-                                span[S_VZ, k] = z
+                    for r in range(hi):
+                        cur[r] = fa[r] + dfdy[r] * dy0
+                    d0 = j * width + i_first
+                    if long_span:
+                        interpolate_span(span, R, V, n, i_first, ax, ZBUF, dflat, d0, vis,
+                                         interp, lo, hi, need_w, has_uv, lit, view,
+                                         (eye[0], eye[1], eye[2]),
+                                         (view_dir[0], view_dir[1], view_dir[2]), ortho)
                     else:
-                        for k in range(n):
-                            span[S_DX, k] = (i_first + k) + 0.5 - ax
-                        if ZBUF:
-                            zrow = cur[0]
-                            dz = dfdx[0]
-                            d0 = j * width + i_first
-                            for k in range(n):
-                                z = zrow + dz * span[S_DX, k]
-                                old = dflat[d0 + k]
-                                ok = not z >= old
-                                vis[k] = ok
-                                dflat[d0 + k] = z if ok else old
-                        if need_w:
-                            qrow = cur[1]
-                            dq = dfdx[1]
-                            for k in range(n):
-                                span[S_W, k] = 1.0 / (qrow + dq * span[S_DX, k])
-                        else:
-                            for k in range(n):
-                                span[S_W, k] = 1.0
-                        for a in range(lo, hi):
-                            arow = cur[2 + a]
-                            da = dfdx[2 + a]
-                            for k in range(n):
-                                span[a, k] = (arow + da * span[S_DX, k]) * span[S_W, k]
-                        if has_uv and NEED_LOD:
-                            # u = U / q with U = u q and q screen-linear, so by the quotient
-                            # rule du/dx = (dU/dx - u dq/dx) / q, exactly.
-                            iu = 2 + O_UV
-                            if PERSP:
-                                dux, dvx = dfdx[iu], dfdx[iu + 1]
-                                duy, dvy = dfdy[iu], dfdy[iu + 1]
-                                dqx, dqy = dfdx[1], dfdy[1]
-                                for k in range(n):
-                                    w = span[S_W, k]
-                                    u = span[O_UV, k]
-                                    v = span[O_UV + 1, k]
-                                    span[S_DUDX, k] = (dux - u * dqx) * w
-                                    span[S_DVDX, k] = (dvx - v * dqx) * w
-                                    span[S_DUDY, k] = (duy - u * dqy) * w
-                                    span[S_DVDY, k] = (dvy - v * dqy) * w
+                        for k in range(n):   # the same stages, pixel by pixel
+                            span_offset(span, R, k, i_first, ax)
+                            if ZBUF:
+                                depth_test(span, R, k, dflat, d0, cur[R.z], dfdx[R.z], vis)
+                                if not vis[k]:
+                                    continue
+                            if need_w:
+                                perspective_w(span, R, k, cur[R.q], dfdx[R.q])
                             else:
-                                for k in range(n):
-                                    span[S_DUDX, k] = dfdx[iu]
-                                    span[S_DVDX, k] = dfdx[iu + 1]
-                                    span[S_DUDY, k] = dfdy[iu]
-                                    span[S_DVDY, k] = dfdy[iu + 1]
-                        if lit:
-                            for k in range(n):  # shading.normalize3, without its branch
-                                x = span[O_N, k]
-                                y = span[O_N + 1, k]
-                                z = span[O_N + 2, k]
-                                length = math.sqrt(x * x + y * y + z * z)
-                                inv = 1.0 / length
-                                small = length < MIN_NORMAL_LENGTH
-                                span[O_N, k] = 0.0 if small else x * inv
-                                span[O_N + 1, k] = 0.0 if small else y * inv
-                                span[O_N + 2, k] = 0.0 if small else z * inv
+                                span[R.w, k] = 1.0
+                            for r in range(lo, hi):
+                                attribute(span, R, r, k, cur[r], dfdx[r])
+                            if has_uv and NEED_LOD:
+                                if PERSP:
+                                    uv_derivatives(span, R, k, dfdx[R_UV], dfdx[R_UV + 1],
+                                                   dfdy[R_UV], dfdy[R_UV + 1], dfdx[R.q],
+                                                   dfdy[R.q])
+                                else:
+                                    uv_gradients(span, R, k, dfdx[R_UV], dfdx[R_UV + 1],
+                                                 dfdy[R_UV], dfdy[R_UV + 1])
+                            if lit:
+                                unit_vector(span, R.normal, k)
                             if view:
                                 if ortho:
-                                    for k in range(n):
-                                        span[S_VX, k] = view_dir[0]
-                                        span[S_VY, k] = view_dir[1]
-                                        span[S_VZ, k] = view_dir[2]
+                                    view_along(span, R, k, view_dir[0], view_dir[1],
+                                               view_dir[2])
                                 else:
-                                    ex, ey, ez = eye[0], eye[1], eye[2]
-                                    for k in range(n):  # shading.view_vector
-                                        x = ex
-                                        y = ey
-                                        z = ez
-                                        if NEED_POS:
-                                            x = ex - span[O_P, k]
-                                            y = ey - span[O_P + 1, k]
-                                            z = ez - span[O_P + 2, k]
-                                        length = math.sqrt(x * x + y * y + z * z)
-                                        inv = 1.0 / length
-                                        small = length < MIN_NORMAL_LENGTH
-                                        span[S_VX, k] = 0.0 if small else x * inv
-                                        span[S_VY, k] = 0.0 if small else y * inv
-                                        span[S_VZ, k] = 0.0 if small else z * inv
-                                if span_lit:
-                                    shading.light_span(span, n, O_N, O_P, S_VX, S_D, S_T, mat,
-                                                       ambient, dirlights, ptlights, NEED_POS)
-                        if NEED_LOD and lod_span:
-                            textures.lod_span(span, n, S_DUDX, S_LOD, tex_table, levels,
-                                              tex_scales, tex_id)
-                    # Second, per visible pixel: lighting, texel fetches, the colour.
+                                    view_toward(span, R, k, eye[0], eye[1], eye[2], NEED_POS)
+                                    unit_vector(span, R.view_vec, k)
+                    # -------- lighting and level of detail a span at a time
+                    # (the same arithmetic, vectorised), unless the normal comes from a
+                    # map per pixel.
+                    span_lit = view and long_span and not bumpy_mat
+                    if span_lit:
+                        shading.light_span(span, n, R.normal, R.pos, R.view_vec, R.light,
+                                           R.light_scratch, mat, ambient, dirlights,
+                                           ptlights, V.need_pos)
+                    level_span = NEED_LOD and lod_span and long_span
+                    if level_span:
+                        textures.lod_span(span, n, R.duv, R.lod, tex_table, levels,
+                                          tex_scales, tex_id)
+
+                    # -------- per visible pixel: lighting, texel fetch, the colour
                     for k in range(n):
                         if ZBUF and not vis[k]:
                             continue
                         i = i_first + k
                         shaded += 1
-                        ox = oy = oz = 0.0
-                        if has_obj:
-                            ox = span[O_OBJ, k]
-                            oy = span[O_OBJ + 1, k]
-                            oz = span[O_OBJ + 2, k]
-                        u = v = 0.0
-                        dudx = dvdx = dudy = dvdy = 0.0
-                        if has_uv:
-                            u = span[O_UV, k]
-                            v = span[O_UV + 1, k]
-                            if NEED_LOD:
-                                dudx = span[S_DUDX, k]
-                                dvdx = span[S_DVDX, k]
-                                dudy = span[S_DUDY, k]
-                                dvdy = span[S_DVDY, k]
-                        # The light D (multiplied by the texture) and S of this pixel.
-                        if kind == 0:
-                            dr, dg, db = tri_colour[t, 0], tri_colour[t, 1], tri_colour[t, 2]
-                            sr, sg, sb = tri_colour[t, 3], tri_colour[t, 4], tri_colour[t, 5]
-                        elif HAS_VCOLOR and kind == 1:
-                            dr = span[O_D, k]
-                            dg = span[O_D + 1, k]
-                            db = span[O_D + 2, k]
-                            sr = sg = sb = 0.0
-                            if HAS_S:
-                                sr = span[O_S, k]
-                                sg = span[O_S + 1, k]
-                                sb = span[O_S + 2, k]
+                        ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = pixel_inputs(
+                            span, R, k, has_uv, has_obj, NEED_LOD)
+                        # Lighting: the light D (multiplied by the texture) and S.
+                        if kind == KIND_CONST:
+                            dr, dg, db, sr, sg, sb = triangle_light(tri_colour, t)
+                        elif HAS_VCOLOR and kind == KIND_VCOLOR:
+                            dr, dg, db, sr, sg, sb = vertex_light(span, R, k, HAS_S)
                         else:
                             dr = dg = db = sr = sg = sb = 0.0
                             if HAS_PIXEL and span_lit:
-                                dr, dg, db = span[S_D, k], span[S_D + 1, k], span[S_D + 2, k]
-                                sr, sg, sb = span[S_D + 3, k], span[S_D + 4, k], span[S_D + 5, k]
+                                dr, dg, db, sr, sg, sb = span_light(span, R, k)
                             elif HAS_PIXEL:
-                                nx = span[O_N, k]
-                                ny = span[O_N + 1, k]
-                                nz = span[O_N + 2, k]
+                                # A pixel at a time: light_terms at the (mapped) normal,
+                                # or a phong map or matcap lookup (the leaf stages called
+                                # from here: see the module docstring).
+                                nx, ny, nz = span_vec3(span, R.normal, k)
                                 if BUMPY:
-                                    tx = ty = tz = hand = 0.0
-                                    if TANGENT:
-                                        tx = span[O_T, k]
-                                        ty = span[O_T + 1, k]
-                                        tz = span[O_T + 2, k]
-                                        hand = span[O_T + 3, k]
+                                    tx, ty, tz, hand = pixel_tangent(span, R, k, TANGENT)
                                     nx, ny, nz = _mapped_normal(
-                                        nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx,
-                                        dudy, dvdy, ox, oy, oz, texels, levels, tex_table,
-                                        tex_scales, proc, NORMAL_MAP, BUMP_MAP, TANGENT)
+                                        nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx,
+                                        dvdx, dudy, dvdy, ox, oy, oz, texels, levels,
+                                        tex_table, tex_scales, proc, NORMAL_MAP, BUMP_MAP,
+                                        TANGENT)
                                 if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
                                     dr, dg, db, sr, sg, sb = _light_map(
                                         nx, ny, nz, mat, view_rot, texels, levels,
                                         tex_table, tex_scales)
                                 else:
-                                    px = py = pz = 0.0
-                                    if NEED_POS:
-                                        px = span[O_P, k]
-                                        py = span[O_P + 1, k]
-                                        pz = span[O_P + 2, k]
+                                    px, py, pz = pixel_position(span, R, k, NEED_POS)
+                                    vx, vy, vz = span_vec3(span, R.view_vec, k)
                                     dr, dg, db, sr, sg, sb = shading.light_terms(
-                                        px, py, pz, nx, ny, nz, span[S_VX, k], span[S_VY, k],
-                                        span[S_VZ, k], mat, ambient, dirlights, ptlights)
-                        if TEXTURED and tex_id != -1:
-                            if NEED_LOD and lod_span and long_span:
+                                        px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient,
+                                        dirlights, ptlights)
+                        # -------- texel fetch: the colour texture multiplies D, the
+                        # specular map S.
+                        if TEXTURED and tex_kind != TEX_NONE:
+                            if level_span:   # at the level lod_span found for the span
                                 tr, tg, tb = textures.sample_level(
                                     texels, levels, tex_table, tex_scales, tex_id, u, v,
-                                    int(span[S_LOD, k]), span[S_LOD + 1, k])
-                            elif tex_id >= 0:
+                                    int(span[R.lod, k]), span[R.lod + 1, k])
+                            elif tex_kind == TEX_IMAGE:
                                 tr, tg, tb = textures.sample(texels, levels, tex_table,
-                                                             tex_scales, tex_id, u, v,
-                                                             dudx, dvdx, dudy, dvdy)
+                                                             tex_scales, tex_id, u, v, dudx,
+                                                             dvdx, dudy, dvdy)
                             elif PROCEDURAL:
-                                tr, tg, tb = procedural.evaluate_at(proc, -2 - tex_id, ox,
-                                                                 oy, oz)
+                                tr, tg, tb = procedural.evaluate_at(proc, tex_id, ox, oy, oz)
                             else:
                                 tr = tg = tb = 1.0
                             dr *= tr
                             dg *= tg
                             db *= tb
-                        if SPEC_MAP and spec_id != -1:
-                            if spec_id >= 0:
+                        if SPEC_MAP and spec_kind != TEX_NONE:
+                            if spec_kind == TEX_IMAGE:
                                 kr, kg, kb = textures.sample(texels, levels, tex_table,
-                                                             tex_scales, spec_id, u, v,
-                                                             dudx, dvdx, dudy, dvdy)
+                                                             tex_scales, spec_id, u, v, dudx,
+                                                             dvdx, dudy, dvdy)
                             elif PROCEDURAL:
-                                kr, kg, kb = procedural.evaluate_at(proc, -2 - spec_id, ox,
-                                                                 oy, oz)
+                                kr, kg, kb = procedural.evaluate_at(proc, spec_id, ox, oy,
+                                                                    oz)
                             else:
                                 kr = kg = kb = 1.0
                             sr *= kr
