@@ -84,20 +84,36 @@ def source_digest():
     return digest.hexdigest()
 
 
+def _numba_subpath(folder):
+    """The folder Numba keeps a source folder's kernels in below a cache root: the
+    folder's name and the SHA-1 of its absolute path (as numba.core.caching's
+    get_suitable_cache_subpath names it, without importing Numba)."""
+    folder = os.path.abspath(folder)
+    return f"{os.path.basename(folder)}_{hashlib.sha1(folder.encode()).hexdigest()}"
+
+
 def _cache_dirs():
-    """The folders where Numba keeps this package's cached kernels, and the marker's."""
+    """The folders where Numba keeps this package's cached kernels, and the marker's.
+
+    With NUMBA_CACHE_DIR, under it, one folder per source folder; otherwise each source
+    folder's __pycache__ and, for a tree Numba cannot write, its user-wide cache."""
+    sources = sorted({path.parent for path in PACKAGE.rglob("*.py")
+                      if "__pycache__" not in path.parts})
     user = os.environ.get("NUMBA_CACHE_DIR")
     if user:
         root = Path(user)
-        tail = PACKAGE.name
-        dirs = [p for p in root.rglob("*") if p.is_dir() and tail in p.parts] if root.exists() \
-            else []
-        return dirs, root / MARKER
-    return list(PACKAGE.rglob("__pycache__")), PACKAGE / "__pycache__" / MARKER
+        return [root / _numba_subpath(folder) for folder in sources], root / MARKER
+    home = Path(os.path.expanduser("~"))
+    wide = Path(os.environ.get("XDG_CACHE_HOME") or home / ".cache") / "numba"
+    dirs = [folder / "__pycache__" for folder in sources]
+    dirs += [wide / _numba_subpath(folder) for folder in sources]
+    return dirs, PACKAGE / "__pycache__" / MARKER
 
 
 def _drop(dirs):
     for folder in dirs:
+        if not folder.is_dir():
+            continue
         for pattern in ("*.nbi", "*.nbc"):
             for stale in folder.glob(pattern):
                 stale.unlink(missing_ok=True)

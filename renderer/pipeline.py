@@ -5,6 +5,7 @@ This module is orchestration in plain Python: one call per object to gather the 
 arrays, then one compiled call per stage over all triangles.
 """
 import os
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -12,8 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from . import (geometry, kinds, lightmaps, precompile, procedural, shading, tangents, textures,
-               transforms, variants, workspace)
+from . import (geometry, kernel_cache, kinds, lightmaps, precompile, procedural, shading,
+               tangents, textures, transforms, variants, workspace)
 from .raster import bands, resolve, scanline
 
 
@@ -218,6 +219,11 @@ def buffer_bytes_per_sample(variant):
     return 12 + (8 if variant.zbuffer else 0)
 
 
+#: Bands drawn by one call of the raster kernel: between calls a thread checks whether
+#: the render was interrupted. 4 bands of 3840 pixels are under 0.3 s of the slowest
+#: example's work; the calls cost microseconds.
+BANDS_PER_CALL = 4
+
 #: The type of the colour sample buffer: the kernels compute in float64 and store each
 #: sample rounded to float32 (half the memory; 2^-24 relative, far below 1/255).
 SAMPLE_DTYPE = np.float32
@@ -230,7 +236,16 @@ def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE):
     stats        : a RenderStats to fill, or None
     sample_dtype : the colour sample buffer's type; np.float64 keeps every sample in
                    double precision (the stability suite compares the two)
+
+    A cached kernel that cannot be read (a corrupt or truncated file) is dropped and
+    compiled again (kernel_cache.recovering). Ctrl-C stops the raster threads within a
+    few bands (see _render).
     """
+    return kernel_cache.recovering(
+        lambda: _render_once(scene, threads, stats, np.dtype(sample_dtype)))
+
+
+def _render_once(scene, threads, stats, sample_dtype):
     t0 = time.perf_counter()
     width, height = scene.image.width, scene.image.height
     variant = variants.variant_for(scene)
@@ -251,7 +266,7 @@ def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE):
             image, counters, counts, seconds = _render(scene, variant, view, proj, eye,
                                                        view_dir, ortho, ambient, dirlights,
                                                        ptlights, materials, threads, pool, t0,
-                                                       np.dtype(sample_dtype), ws)
+                                                       sample_dtype, ws)
     finally:
         if pool is not None:
             pool.shutdown()
@@ -333,11 +348,19 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     precompile.wait(variant)   # a child compiling this kernel (see precompile.py), if any
     kernel = scanline.raster_kernel(variant)
 
+    stop = threading.Event()
+
     def draw(k):
+        # A few bands a call, so that an interrupt (Ctrl-C, SIGTERM: the main thread sets
+        # ``stop``) ends the raster stage within a few bands' time, not at its end.
         own = np.arange(k, n_bands, workers, dtype=np.int64)
-        kernel(own, band_start, band_tris, screen, sattrs, tris, tri_colour, tri_mat,
-               materials, colour, depth, True, background, eye, view_dir, ortho, view_rot,
-               ambient, dirlights, ptlights, *pack.arrays, proc, counts[k])
+        for first in range(0, own.shape[0], BANDS_PER_CALL):
+            if stop.is_set():
+                return
+            kernel(own[first:first + BANDS_PER_CALL], band_start, band_tris, screen, sattrs,
+                   tris, tri_colour, tri_mat, materials, colour, depth, True, background,
+                   eye, view_dir, ortho, view_rot, ambient, dirlights, ptlights,
+                   *pack.arrays, proc, counts[k])
 
     def output(k):
         rows = np.linspace(0, height, workers + 1).astype(np.int64)
@@ -348,7 +371,11 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         t3 = time.perf_counter()
         output(0)
     else:
-        list(pool.map(draw, range(workers)))
+        try:
+            list(pool.map(draw, range(workers)))
+        except BaseException:
+            stop.set()
+            raise
         t3 = time.perf_counter()
         list(pool.map(output, range(workers)))
     t4 = time.perf_counter()

@@ -57,3 +57,39 @@ def test_recovering_leaves_other_errors_alone():
 
     with pytest.raises(ValueError, match="not the cache"):
         kernel_cache.recovering(fails)
+def _cached_copy(tmp_path):
+    """A private cache folder holding this scene's compiled kernels."""
+    cache = tmp_path / "cache"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
+    done = subprocess.run([sys.executable, "-m", "renderer.cli.main", "render", str(SCENE),
+                           "-o", str(tmp_path / "first.png"), "--quiet"], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return cache, env
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "empty index"])
+def test_a_corrupt_cache_file_is_dropped_and_the_run_goes_on(tmp_path, damage):
+    cache, env = _cached_copy(tmp_path)
+    data = sorted(cache.rglob("*resolve_rows*.nbc"))
+    index = sorted(cache.rglob("*resolve_rows*.nbi"))
+    assert data and index
+    if damage == "garbage":
+        data[0].write_bytes(os.urandom(200))
+    elif damage == "truncated":
+        data[0].write_bytes(data[0].read_bytes()[:50])
+    else:
+        index[0].write_bytes(b"")
+    args = [sys.executable, "-m", "renderer.cli.main", "render", str(SCENE), "-o",
+            str(tmp_path / "again.png"), "--quiet"]
+    done = subprocess.run(args, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "could not be read" in lines[0], done.stderr
+    assert np.array_equal(images.read_image(tmp_path / "again.png"),
+                          images.read_image(tmp_path / "first.png"))
+    # Mended: the next run says nothing.
+    done = subprocess.run(args, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0 and done.stderr == ""
+
+

@@ -4,7 +4,8 @@ from renderer import kernel_cache
 
 def test_a_changed_digest_drops_cached_kernels(tmp_path, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
-    folder = tmp_path / "x" / kernel_cache.PACKAGE.name
+    # Where Numba keeps renderer/raster's kernels under NUMBA_CACHE_DIR.
+    folder = tmp_path / kernel_cache._numba_subpath(kernel_cache.PACKAGE / "raster")
     folder.mkdir(parents=True)
     stale = folder / "scanline.kernel-10.py311.nbi"
     stale.write_text("old")
@@ -46,3 +47,12 @@ def test_relative_imports_are_followed(tmp_path, monkeypatch):
     monkeypatch.setattr(kernel_cache, "PACKAGE", pkg)
     assert _names(kernel_cache.kernel_sources()) == {
         "kern.py", "sub/__init__.py", "sub/helper.py", "consts.py"}
+
+
+def test_the_cache_folders_are_numbas_own():
+    """kernel_cache names Numba's cache folders without importing Numba: the same names."""
+    from numba.core.caching import _CacheLocator
+
+    for folder in (kernel_cache.PACKAGE, kernel_cache.PACKAGE / "raster"):
+        assert kernel_cache._numba_subpath(folder) == \
+            _CacheLocator.get_suitable_cache_subpath(str(folder / "any.py"))

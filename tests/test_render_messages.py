@@ -1,9 +1,15 @@
-"""What ``scanline render`` says: one line on success, a reason when nothing is drawn."""
+"""What ``scanline render`` says: one line on success, a reason when nothing is drawn;
+how it ends on a signal."""
 import re
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 from click.testing import CliRunner
 
+from conftest import SCENES
 from renderer.cli.main import main
 
 BALL = """\
@@ -102,3 +108,34 @@ def test_usage_errors_are_one_line_exit_2(tmp_path):
         lines = result.output.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("error: "), result.output
         assert "--help" in lines[0]
+
+
+@pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_stops_a_render_within_a_second_and_keeps_the_old_image(
+        tmp_path, signum, status):
+    """Interrupted inside the raster kernels (a 4K marble at 2x2 samples, several
+    seconds of them): the threads stop between bands, the temporary file is removed, the
+    previous image stays, and the exit status says which signal (it once took 4.8 s and
+    exited 1)."""
+    scene = SCENES.parent / "benchmarks" / "scenes" / "marble.yaml"
+    sets = ["--set", "image.width=3840", "--set", "image.height=2160",
+            "--set", "render.samples=2"]
+    out = tmp_path / "marble.png"
+    command = [sys.executable, "-m", "renderer.cli.main", "render", str(scene), "-o",
+               str(out), "--quiet", *sets]
+    warm = subprocess.run(command + ["--set", "render.samples=1"], capture_output=True,
+                          text=True, timeout=900)           # the kernels in the cache
+    assert warm.returncode == 0, warm.stderr
+    before = out.read_bytes()
+    proc = subprocess.Popen(command + ["--stats"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(2.5)        # start-up and geometry done: inside the raster stage
+    assert proc.poll() is None, "the render ended before the signal"
+    proc.send_signal(signum)
+    asked = time.monotonic()
+    stdout, stderr = proc.communicate(timeout=60)
+    assert time.monotonic() - asked < 1.0, "took longer than a second to stop"
+    assert proc.returncode == status, stderr
+    assert "Traceback" not in stderr and "time raster" not in stdout
+    assert out.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["marble.png"]
