@@ -209,10 +209,10 @@ def memory_shortfall(needed):
     available = _available_memory()
     if available is None or needed <= available:
         return None
-    return f"needs {_format_bytes(needed)}; this machine has {_format_bytes(available)} available"
+    return f"needs {format_bytes(needed)}; this machine has {format_bytes(available)} available"
 
 
-def _format_bytes(count):
+def format_bytes(count):
     """``1240000000000`` -> ``"1.2 TB"`` (decimal units, one decimal)."""
     if count < 1000:
         return f"{int(count)} B"
@@ -275,8 +275,8 @@ def check_image_size(width, height, samples=1, bytes_per_sample=BYTES_PER_SAMPLE
     plural = "" if int(samples) == 1 else "s"
     raise OutputError(
         f"image {width}x{height} at {samples} sample{plural} needs "
-        f"{_format_bytes(needed)} of buffers; this machine has "
-        f"{_format_bytes(available)} available"
+        f"{format_bytes(needed)} of buffers; this machine has "
+        f"{format_bytes(available)} available"
     )
 
 

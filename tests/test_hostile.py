@@ -225,3 +225,23 @@ def test_huge_but_finite_geometry_renders_right(size):
             base_dir=tmp)
         image = renderer.render(scene)
     assert (image == [255, 128, 64]).all()
+
+
+def test_a_mesh_file_too_large_for_memory_is_refused_before_reading(tmp_path, monkeypatch):
+    from renderer import images
+
+    mesh = tmp_path / "big.obj"
+    mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n" * 1000)    # 28 kB
+    monkeypatch.setattr(images, "_available_memory", lambda: 100_000)  # 100 kB free
+    line = one_line_error(tmp_path, "objects: [{mesh: big.obj}]\n")
+    assert "objects[0].mesh: big.obj: reading this 32.0 kB file needs 1.0 MB" in line
+    assert "this machine has 100.0 kB available" in line
+    fifo = tmp_path / "pipe.obj"
+    os.mkfifo(fifo)
+    assert "objects[0].mesh: not a file: pipe.obj" in one_line_error(
+        tmp_path, "objects: [{mesh: pipe.obj}]\n")
+    from renderer import meshes
+    from renderer.errors import MeshError
+
+    with pytest.raises(MeshError, match="pipe.obj: not a regular file"):
+        meshes.load_mesh(fifo)       # the API, without the loader's check, does not block

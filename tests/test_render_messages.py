@@ -84,7 +84,7 @@ def test_the_memory_check_counts_every_sample_of_a_supersampled_image(tmp_path, 
                     "objects:\n  - primitive: {type: sphere}\n")
     result = CliRunner().invoke(main, ["render", str(path), "-o", str(tmp_path / "b.png")])
     assert result.exit_code == 2, result.output
-    assert "at 16 samples" in result.output and images._format_bytes(needed) in result.output
+    assert "at 16 samples" in result.output and images.format_bytes(needed) in result.output
     assert not (tmp_path / "b.png").exists()
 
 

@@ -224,6 +224,7 @@ def load_mesh(path):
     path = Path(path)
     label = path.name
     ext = path.suffix.lower()
+    _check_file(path, label)
     if ext == ".obj":
         # Looked up in this module at call time, so patching ``meshes.load_obj`` works.
         return load_obj(path)
@@ -240,6 +241,30 @@ def load_mesh(path):
     except OSError as exc:
         raise MeshError(f"{label}: cannot read: {exc.strerror or exc}") from None
     return _from_trimesh(path, label, ext)
+
+
+#: Memory a mesh file takes to read, per byte of the file (about 16 measured on the
+#: Stanford bunny's OBJ: the parse, the arrays, the corner table), doubled for margin.
+READ_BYTES_PER_FILE_BYTE = 32
+
+
+def _check_file(path, label):
+    """A mesh file must be a regular file whose reading fits in the memory available."""
+    import stat
+
+    from ..images import format_bytes, memory_shortfall
+
+    try:
+        info = path.stat()
+    except OSError:
+        return   # the reader says what is wrong with it
+    if stat.S_ISDIR(info.st_mode):
+        return   # the reader says so
+    if not stat.S_ISREG(info.st_mode):   # a device or a pipe would block or never end
+        raise MeshError(f"{label}: not a regular file")
+    short = memory_shortfall(info.st_size * READ_BYTES_PER_FILE_BYTE)
+    if short:
+        raise MeshError(f"{label}: reading this {format_bytes(info.st_size)} file {short}")
 
 
 def _trimesh_formats():
