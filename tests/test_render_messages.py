@@ -139,3 +139,45 @@ def test_a_signal_stops_a_render_within_a_second_and_keeps_the_old_image(
     assert "Traceback" not in stderr and "time raster" not in stdout
     assert out.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["marble.png"]
+
+
+def _children(pid):
+    """The pids whose parent is ``pid`` (Linux /proc)."""
+    from pathlib import Path
+
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def test_a_signal_during_the_first_compile_leaves_no_compiling_child(tmp_path):
+    """With an empty cache, render compiles its raster kernel in a child process; a
+    SIGTERM to the parent then ends the child too (it was once left orphaned)."""
+    import os
+    from pathlib import Path
+
+    if not Path("/proc/self/stat").exists() or len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("needs Linux's /proc and two cores (the child is started only then)")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    scene = SCENES / "orthographic.yaml"
+    proc = subprocess.Popen([sys.executable, "-m", "renderer.cli.main", "render", str(scene),
+                             "-o", str(tmp_path / "o.png")], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    children = []
+    while not children and proc.poll() is None and time.monotonic() < deadline:
+        children = _children(proc.pid)
+        time.sleep(0.05)
+    assert children, "no compiling child was started"
+    proc.send_signal(signal.SIGTERM)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 143, stderr
+    time.sleep(0.2)
+    assert not [c for c in children if Path(f"/proc/{c}").exists()], "the child outlived us"
+    assert not (tmp_path / "o.png").exists()
