@@ -1,1 +1,2 @@
-"""The click front end of scanline: render, validate, diff."""
+"""The click front end of scanline (installed as renderer.cli): render, check, validate, diff,
+stability, accuracy, bench."""
