@@ -200,6 +200,8 @@ class DaskExecutor:
         return self._results(*self._submit(list(jobs)))
 
     def _submit(self, jobs):
+        import distributed
+
         from . import textures
 
         client = self.client
@@ -216,6 +218,9 @@ class DaskExecutor:
                 shipped = textures.ship(scene_images(job.scene))
                 heavy[key] = (client.submit(_same, meshes, pure=False),
                               client.submit(_same, shipped, pure=False) if shipped else {})
+                # On every worker: the scheduler runs a job where its data is, so data
+                # held by one worker would leave the others idle.
+                client.replicate([f for f in heavy[key] if isinstance(f, distributed.Future)])
             meshes_f, shipped_f = heavy[key]
             futures.append(client.submit(_render_on_worker, job._replace(scene=light),
                                          meshes_f, shipped_f, threads, pure=False,
