@@ -1,8 +1,9 @@
 """``scanline accuracy``: error against run time for each quality knob of each scene.
 
-The measuring is renderer/diagnostics/accuracy.py's: each setting as overrides of the scene, timed
-(median of warm renders) and compared with a converged (or analytic) reference. Prints
-the table and the best setting per time budget; optionally writes CSV, JSON and a plot.
+The measuring is the renderer/diagnostics/accuracy/ package's: each setting as overrides
+of the scene, timed (median of warm renders) and compared with a converged (or analytic)
+reference. Prints the table and the best setting per time budget; optionally writes CSV,
+JSON and a plot.
 """
 import sys
 

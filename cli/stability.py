@@ -1,7 +1,7 @@
 """``scanline stability``: run the numerical stability cases and print a pass/fail table.
 
-The cases are renderer/diagnostics/stability.py's (the same functions tests/test_stability.py
-asserts). Exit status 0 when every case selected passes, 1 otherwise.
+The cases are the renderer/diagnostics/stability/ package's (the same functions
+tests/test_stability.py asserts). Exit status 0 when every case selected passes, 1 otherwise.
 """
 import sys
 import time

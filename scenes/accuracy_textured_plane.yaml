@@ -6,8 +6,8 @@
 # squares fall across one pixel (nearest and bilinear alias into moire, trilinear's
 # isotropic mipmaps blur the pattern to grey). Because it is one unlit plane wholly in
 # front of the camera, `scanline accuracy` measures every setting against its exact
-# box-filtered image (renderer/accuracy.py: textured_plane_image), not against another
-# render. Two of the plane's edges are on screen, so its coverage matters too.
+# box-filtered image (renderer/diagnostics/accuracy/textured.py: textured_plane_image),
+# not against another render. Two of the plane's edges are on screen, so its coverage matters too.
 image: {width: 640, height: 480, background: [0.55, 0.7, 0.9]}
 camera: {eye: [0, 1.2, 0], target: [0, 0.6, -6], fov: 50, far: 400}
 materials:

@@ -1,4 +1,4 @@
-"""renderer/diagnostics/accuracy.py and ``scanline accuracy``: error against run time."""
+"""renderer/diagnostics/accuracy/ and ``scanline accuracy``: error against run time."""
 import json
 import math
 

@@ -82,16 +82,16 @@ def test_the_moved_epsilons_keep_their_values():
 
 
 #: Modules whose small literals are not the renderer's epsilons: the stability command's
-#: experiments (depth gaps, sliver sizes, judging margins) and the raster kernel's own
-#: exact-arithmetic constant (renderer/raster, another part's).
-NOT_EPSILONS = {"renderer/diagnostics/stability.py", "renderer/tolerances.py"}
+#: experiments (depth gaps, sliver sizes, judging margins: every module of its package)
+#: and the raster kernel's own exact-arithmetic constant (renderer/raster, another part's).
+NOT_EPSILONS = ("renderer/diagnostics/stability/", "renderer/tolerances.py")
 
 
 def test_no_epsilon_literal_outside_tolerances():
     found = []
     for path in sorted((ROOT / "renderer").rglob("*.py")):
         name = path.relative_to(ROOT).as_posix()
-        if name in NOT_EPSILONS or name.startswith("renderer/raster/"):
+        if name.startswith((*NOT_EPSILONS, "renderer/raster/")):
             continue
         tokens = tokenize.tokenize(io.BytesIO(path.read_bytes()).readline)
         found += [f"{name}:{tok.start[0]}: {tok.string}" for tok in tokens

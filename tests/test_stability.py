@@ -1,4 +1,4 @@
-"""Numerical stability: every case of renderer/diagnostics/stability.py asserts its property.
+"""Numerical stability: every case of renderer/diagnostics/stability/ asserts its property.
 
 Each case returns a Result (name, property, measured figure, passed); a failure shows the
 figure and the case's first failing inputs. ``scanline stability`` runs the same cases.

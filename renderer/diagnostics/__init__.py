@@ -3,10 +3,10 @@
 Nothing in the rendering core imports this package: it measures the renderer from the
 outside, through the same public stages a scene goes through.
 
-- ``stability``: stiff and extreme cases (coverage, watertightness, depth precision,
+- ``stability`` (a package): stiff and extreme cases (coverage, watertightness, depth precision,
   huge and tiny geometry, shading and texture extremes), each checking a property
   against a reference computed independently of the kernels;
-- ``accuracy``: error against run time for every quality knob of a scene, against a
+- ``accuracy`` (a package): error against run time for every quality knob of a scene, against a
   converged or analytic reference.
 
 The OpenGL reference renderer that tests and benchmarks compare with lives beside the
