@@ -105,19 +105,35 @@ def scene_images(scene):
     return found
 
 
-def render_job(job, threads=None):
-    """Render one job here: a :class:`Result`, never an exception for a bad frame."""
-    from . import images, pipeline
+def render_job(job, threads=None, encode=True):
+    """Render one job here: a :class:`Result`, never an exception for a bad frame. With
+    ``encode`` False the data is the image even when the job has an output (see
+    :func:`encoded`)."""
+    from . import pipeline
 
     start = time.perf_counter()
     try:
         image = pipeline.render(job.scene, threads=threads)
-        data = images.encode_image(image, job.output) if job.output else image
-        return Result(job, data, None, time.perf_counter() - start)
     except ScanlineError as err:
         return Result(job, None, str(err), time.perf_counter() - start)
     except MemoryError:
         return Result(job, None, "out of memory", time.perf_counter() - start)
+    result = Result(job, image, None, time.perf_counter() - start)
+    return encoded(result) if encode else result
+
+
+def encoded(result):
+    """``result`` with its image encoded for its job's output (unchanged without one)."""
+    from . import images
+
+    if result.error or not result.job.output:
+        return result
+    start = time.perf_counter()
+    try:
+        data = images.encode_image(result.data, result.job.output)
+    except ScanlineError as err:
+        return result._replace(data=None, error=str(err))
+    return result._replace(data=data, seconds=result.seconds + time.perf_counter() - start)
 
 
 def _same(value):
@@ -150,8 +166,20 @@ class InProcess:
         self.threads = threads
 
     def map(self, jobs):
-        for job in jobs:
-            yield render_job(job, self.threads)
+        """The Results in job order. Each image is encoded in a thread of its own while
+        the next one renders: zlib lets go of the GIL, and at 640x480 a PNG takes as long
+        to encode as the image to render."""
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(1) as encoder:
+            pending = None
+            for job in jobs:
+                rendered = encoder.submit(encoded, render_job(job, self.threads, encode=False))
+                if pending is not None:
+                    yield pending.result()
+                pending = rendered
+            if pending is not None:
+                yield pending.result()
 
     def close(self):
         pass
