@@ -307,10 +307,13 @@ def test_ctrl_c_stops_promptly_and_keeps_finished_images(tmp_path):
     out.mkdir()
     proc = subprocess.Popen(_command(paths, out), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
+    def finished():   # not the hidden temporary file of an image being written
+        return [p for p in out.glob("*.png") if not p.name.startswith(".")]
+
     deadline = time.monotonic() + 120
-    while not list(out.glob("*.png")) and time.monotonic() < deadline:
+    while not finished() and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert list(out.glob("*.png")), "no image before the deadline"
+    assert finished(), "no image before the deadline"
     proc.send_signal(signal.SIGINT)
     asked = time.monotonic()
     _, stderr = proc.communicate(timeout=60)
