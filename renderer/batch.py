@@ -10,15 +10,16 @@ every scene once; what runs a job is an executor:
 - :class:`DaskExecutor`: ``dask.distributed`` workers, a ``LocalCluster`` of processes on
   this machine (``workers=N``, bound to 127.0.0.1) or an existing cluster
   (``scheduler="tcp://host:port"``, or a ``distributed.Client`` of a notebook). Each
-  scene's meshes and decoded images are scattered to the workers once; a job ships only
-  its frame's scene without them, so a cluster needs no shared filesystem. Workers
-  return the encoded image (or the array, for :func:`render_many`), and the client
-  writes every file, atomically. A worker that dies loses no frame: the scheduler runs
-  its jobs again on another. Each worker renders one job at a time with its host's cores
-  shared evenly among the workers there (Numba's threads are not the nanny's to set).
+  scene's meshes and decoded images go to every worker once, as the result of a task
+  (so that a dead worker's copy can be made again); a job ships only its frame's scene
+  without them, so a cluster needs no shared filesystem. Workers return the encoded
+  image (or the array, for :func:`render_many`), and the client writes every file,
+  atomically. A worker that dies loses no frame: the scheduler runs its jobs again on
+  another. Each worker renders one job at a time with its host's cores shared evenly
+  among the workers there (Numba's threads are not the nanny's to set).
 
-:func:`render_many` is the Python API over the same machinery; ``scanline render`` and
-``scanline check`` use :func:`run`.
+:func:`render_many` is the Python API over the same machinery; ``scanline render`` (for
+many images, renderer/cli/batch.py) and ``scanline check`` use :func:`executor`.
 """
 from __future__ import annotations
 
