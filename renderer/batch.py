@@ -19,7 +19,7 @@ every scene once; what runs a job is an executor:
   among the workers there (Numba's threads are not the nanny's to set).
 
 :func:`render_many` is the Python API over the same machinery; ``scanline render`` (for
-many images, renderer/cli/batch.py) and ``scanline check`` use :func:`executor`.
+many images, ``renderer.cli.batch``) and ``scanline check`` use :func:`executor`.
 """
 from __future__ import annotations
 
