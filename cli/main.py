@@ -105,7 +105,8 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     loaded = [(Path(path).stem, scene_mod.load_scene(path, overrides)) for path in scenes]
     many = (len(loaded) > 1 or workers or scheduler or frames is not None or resume
             or any(s.animation is not None for _, s in loaded)
-            or os.path.splitext(output)[1].lower() == ".mp4")
+            or os.path.splitext(output)[1].lower() == ".mp4"
+            or output.endswith(("/", os.sep)) or os.path.isdir(output))
     if many:
         if stats:
             raise click.UsageError("--stats reports one image; render one scene for it")

@@ -83,6 +83,15 @@ def test_a_folder_output_names_each_image_by_its_scene(tmp_path):
     assert "rendered 2 of 2 images" in result.output
 
 
+def test_one_scene_into_a_folder(tmp_path):
+    (path,) = scenes(tmp_path, 1)
+    out = tmp_path / "out"
+    out.mkdir()
+    result = invoke("render", path, "-o", out, "--quiet")
+    assert result.exit_code == 0, result.output
+    assert np.array_equal(images.read_image(out / "ball0.png"), expected(path))
+
+
 def test_two_images_on_one_file_is_an_error_before_rendering(tmp_path):
     paths = scenes(tmp_path, 2)
     result = invoke("render", *paths, "-o", tmp_path / "same.png")
