@@ -6,13 +6,13 @@ output before anything renders (so a bad template or folder is a one-line error,
 Dask workers), and writes each image atomically as it arrives. A frame that fails is
 reported with its name and reason and the others go on; the run ends with a summary and
 exit status 1 if any failed. Ctrl-C (or SIGTERM) stops promptly: the workers are
-released, no partial file is left, every finished image stays; exit 130 (143).
+released, no partial file is left, every finished image stays; the command exits 130
+(143), as every scanline command does (renderer.cli.main).
 """
 from __future__ import annotations
 
 import os
 import re
-import signal
 import string
 import sys
 import time
@@ -22,14 +22,6 @@ import click
 from renderer.errors import OutputError, ScanlineError
 
 VIDEO_EXTENSIONS = (".mp4", ".gif")
-
-
-class Interrupted(Exception):
-    """Ctrl-C or SIGTERM during a run; ``status`` is the exit status it asks for."""
-
-    def __init__(self, status):
-        super().__init__(status)
-        self.status = status
 
 
 def parse_frames(text):
@@ -185,10 +177,6 @@ def write_video(path, fps, frames):
         raise
 
 
-def _on_signal(signum, _frame):
-    raise Interrupted(128 + signum)
-
-
 def run(loaded, template, frames=None, workers=None, scheduler=None, threads=None,
         resume=False, quiet=False):
     """Render every frame of ``loaded`` ([(name, scene)]) to the outputs ``template``
@@ -209,7 +197,6 @@ def run(loaded, template, frames=None, workers=None, scheduler=None, threads=Non
     failures = []
     written = 0
     start = time.perf_counter()
-    previous = signal.signal(signal.SIGTERM, _on_signal)
     executor = None
     bar = None
     try:
@@ -243,14 +230,11 @@ def run(loaded, template, frames=None, workers=None, scheduler=None, threads=Non
                 continue
             write_video(path, fps, arrays)
             written += 1
-    except KeyboardInterrupt:
-        raise Interrupted(130) from None
-    finally:
+    finally:   # Ctrl-C and SIGTERM too (the command's handlers): workers released
         if bar is not None:
             bar.__exit__(None, None, None)
         if executor is not None:
             executor.close()
-        signal.signal(signal.SIGTERM, previous)
     seconds = time.perf_counter() - start
     if not quiet:
         rate = f", {total / seconds:.1f} images/s" if seconds > 0 and total else ""

@@ -36,16 +36,13 @@ class Outcome(NamedTuple):
     expected: object = None   # the golden, when it was read
 
 
-def golden_path(folder, name, frame, frames_of_scene):
-    stem = name if frames_of_scene == 1 else f"{name}_{frame:04d}"
-    return os.path.join(folder, stem + ".png")
-
-
 def check(loaded, golden, tolerance, max_fraction, frames=None, workers=None, scheduler=None,
           threads=None, update=False):
     """Render every frame of ``loaded`` ([(name, scene)]) and compare: [Outcome]."""
     from renderer import animation, batch, images
     from renderer.errors import ScanlineError
+
+    from .batch import output_for
 
     jobs, paths = [], {}
     for name, scene in loaded:
@@ -53,7 +50,8 @@ def check(loaded, golden, tolerance, max_fraction, frames=None, workers=None, sc
         for f in numbers:
             job = batch.Job(name, f, animation.scene_at(scene, f))
             jobs.append(job)
-            paths[(name, f)] = golden_path(golden, name, f, len(numbers))
+            # The names `scanline render ... -o GOLDEN/` gives: <scene>.png, <scene>_<f>.png
+            paths[(name, f)] = output_for(os.path.join(golden, ""), name, f, len(numbers))
     outcomes = {}
     run_on = batch.executor(workers, scheduler, threads=threads)
     try:
@@ -195,7 +193,7 @@ def check_command(scenes, golden, tolerance, max_fraction, frame_range, report, 
     from renderer import scene as scene_mod
     from renderer.errors import OutputError
 
-    from .batch import Interrupted, parse_frames
+    from .batch import parse_frames
 
     frames = parse_frames(frame_range)
     if not os.path.isdir(golden) and not update:
@@ -205,14 +203,8 @@ def check_command(scenes, golden, tolerance, max_fraction, frame_range, report, 
         raise OutputError(f"{junit}: the folder {os.path.dirname(junit)} does not exist")
     loaded = [(Path(path).stem, scene_mod.load_scene(path, list(sets))) for path in scenes]
     start = time.perf_counter()
-    try:
-        outcomes = check(loaded, golden, tolerance, max_fraction, frames, workers, scheduler,
-                         threads, update)
-    except KeyboardInterrupt:
-        click.echo("interrupted", err=True)
-        sys.exit(130)
-    except Interrupted as stop:
-        sys.exit(stop.status)
+    outcomes = check(loaded, golden, tolerance, max_fraction, frames, workers, scheduler,
+                     threads, update)
     seconds = time.perf_counter() - start
     for o in outcomes:
         if not quiet or o.status not in ("ok", "updated"):

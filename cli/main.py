@@ -110,13 +110,8 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     if many:
         if stats:
             raise click.UsageError("--stats reports one image; render one scene for it")
-        try:
-            status = batch.run(loaded, output, frames, workers, scheduler, threads, resume,
-                               quiet)
-        except batch.Interrupted as stop:
-            click.echo("interrupted: finished images are kept", err=True)
-            sys.exit(stop.status)
-        sys.exit(status)
+        sys.exit(batch.run(loaded, output, frames, workers, scheduler, threads, resume,
+                           quiet))
     (_, loaded), = loaded
     scene = scenes[0]
     images.check_output_path(output, (loaded.image.width, loaded.image.height))

@@ -83,9 +83,10 @@ def _load_meshes(objects, cache=None):
         else:
             kind, params = obj.primitive
             cache_key = ("primitive", kind, repr(sorted(params.items())))
-            _check_primitive_memory(meshes.PRIMITIVES[kind], params, f"{obj.key}.primitive")
             try:
                 if cache_key not in cache:
+                    _check_primitive_memory(meshes.PRIMITIVES[kind], params,
+                                            f"{obj.key}.primitive")
                     cache[cache_key] = meshes.PRIMITIVES[kind].build(**params)
             except MeshError as err:
                 raise _Invalid(f"{obj.key}.primitive", _one_line(str(err))) from None
