@@ -122,13 +122,23 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     images.check_image_size(loaded.image.width, loaded.image.height,
                             loaded.render.samples ** 2,
                             pipeline.buffer_bytes_per_sample(variant))
+    from .compiling import CompileWatch, estimate, say_compiling, split_stages
+
     # With an empty kernel cache: the raster kernel compiles in a second process while
-    # this one compiles the geometry stage.
-    precompile.start(variant)
+    # this one compiles the geometry stage. Either compiling is said on stderr, once.
+    child = precompile.start(variant)
+    seconds = estimate(variant, child) if not quiet else 0.0
+    watch = CompileWatch(on_first=(lambda: say_compiling(seconds)) if not quiet else None)
+    if child:
+        watch.announce()
     loaded_at = time.perf_counter()
     record = pipeline.RenderStats()
-    image = pipeline.render(loaded, threads=threads, stats=record)
+    with watch:
+        image = pipeline.render(loaded, threads=threads, stats=record)
     rendered_at = time.perf_counter()
+    for begin, end in precompile.waits:
+        watch.waited(begin, end)
+    record.seconds = split_stages(record.seconds, loaded_at, watch.intervals)
     images.write_image(image, output)
     reason = record.nothing_drawn()
     if reason:

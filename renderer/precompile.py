@@ -16,6 +16,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,10 @@ import numpy as np
 WAIT_SECONDS = 600
 
 _pending = {}
+
+#: (start, end) perf_counter times of each wait for a child in this process: compile time
+#: (``scanline render --stats`` reports it apart from the stages).
+waits = []
 
 
 def raster_arguments(variant, sample_dtype=np.float32):
@@ -94,11 +99,13 @@ def wait(variant):
     child = _pending.pop(variant, None)
     if child is None:
         return
+    start = time.perf_counter()
     try:
         child.wait(timeout=WAIT_SECONDS)
     except subprocess.TimeoutExpired:
         child.kill()
         child.wait()
+    waits.append((start, time.perf_counter()))
 
 
 def stop():
