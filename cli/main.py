@@ -208,6 +208,8 @@ from renderer.cli.accuracy import accuracy  # noqa: E402
 main.add_command(accuracy)
 from renderer.cli.check import check_command  # noqa: E402
 main.add_command(check_command)
+from renderer.cli.compile import compile_command  # noqa: E402
+main.add_command(compile_command)
 
 
 def _terminated(signum, _frame):

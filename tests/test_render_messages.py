@@ -31,6 +31,7 @@ def render(tmp_path, *extra, scene=BALL):
 
 
 def test_success_is_one_line_naming_output_size_and_time(tmp_path):
+    render(tmp_path, "--quiet")   # kernels in the cache: a first compile is said on stderr
     result = render(tmp_path)
     lines = result.stdout.strip().splitlines()
     assert len(lines) == 1

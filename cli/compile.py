@@ -1,0 +1,109 @@
+"""``scanline compile [SCENE...]``: fill the kernel cache ahead of time.
+
+For CI images and containers: after it, a render of any of those scenes compiles
+nothing. Without SCENE, every example scene in scenes/ (each variant they use).
+
+The scenes are grouped by kernel variant (renderer/variants.py) and compiled in child
+processes (``python -m renderer.precompile``), as many at a time as this process may
+use cores, since Numba compiles one function at a time per process:
+
+1. at once: one child renders the first variant's scene, which compiles the kernels
+   every variant shares (vertices, faces, bands, resolve) and its raster kernel, while
+   the others compile the other variants' raster kernels, one a child;
+2. then one child renders every other scene once: their raster kernels load from the
+   cache, and what is left (the few kernels a variant adds besides its raster kernel)
+   compiles, one process, so that no two processes write one kernel's cache entry.
+"""
+import json
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import click
+
+from renderer import __version__
+
+from .command import Command
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "scenes"
+
+
+def _cores():
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
+        os.cpu_count() or 1)
+
+
+def _groups(paths, sets):
+    """{variant: [scene paths]} in the order first seen; a bad scene raises its
+    ScanlineError (one line, exit 2)."""
+    from renderer import scene as scene_mod, variants
+
+    groups = {}
+    for path in paths:
+        loaded = scene_mod.load_scene(path, list(sets))
+        groups.setdefault(variants.variant_for(loaded), []).append(path)
+    return groups
+
+
+def _run(jobs, processes):
+    """Run each (key, label, argv) job in a child, ``processes`` at a time; yields
+    (label, result dict) as each ends, in order; a failed job raises ClickException."""
+    from renderer import precompile
+
+    def one(job):
+        key, label, argv = job
+        precompile.spawn(key, argv)
+        status, out, err = precompile.finish(key)
+        if status != 0:
+            lines = [line for line in (err or out).splitlines() if line.strip()]
+            raise click.ClickException(
+                f"compiling {label} failed: {lines[-1] if lines else f'exit {status}'}")
+        return label, json.loads(out.strip().splitlines()[-1])
+
+    with ThreadPoolExecutor(max(1, processes)) as pool:
+        yield from pool.map(one, jobs)
+
+
+@click.command("compile", cls=Command)
+@click.argument("scenes", nargs=-1, type=click.Path(dir_okay=False), metavar="[SCENE...]")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
+              help="Override a scene key, as for render. Repeatable.")
+@click.option("--processes", type=click.IntRange(min=1),
+              help="Compiling processes at a time (default: the cores this process may use).")
+@click.version_option(__version__, "--version", prog_name="scanline")
+def compile_command(scenes, sets, processes):
+    """Compile the kernels SCENE... use into the kernel cache, ahead of the first render.
+
+    Without SCENE, every example scene in scenes/. Prints what it compiled and how long
+    it took; a later render of those scenes loads every kernel from the cache."""
+    from renderer import precompile
+    from renderer.raster import scanline
+
+    start = time.perf_counter()
+    paths = [str(p) for p in scenes] or [str(p) for p in sorted(EXAMPLES.glob("*.yaml"))]
+    groups = _groups(paths, sets)
+    processes = processes or _cores()
+    options = [arg for item in sets for arg in ("--set", item)]
+    variants = list(groups)
+    first = variants[0]
+    jobs = [("compile 0", "the shared kernels and the raster kernel of " + ", ".join(
+        Path(p).stem for p in groups[first]), ["--scene", groups[first][0], *options])]
+    for k, variant in enumerate(variants[1:], 1):
+        if not precompile._cached(scanline.raster_kernel(variant)):
+            jobs.append((f"compile {k}", "the raster kernel of " + ", ".join(
+                Path(p).stem for p in groups[variant]), [json.dumps(list(variant))]))
+    total = 0
+    for label, result in _run(jobs, processes):
+        total += result["compiled"]
+        click.echo(f"{label}: {result['compiled']} functions compiled, "
+                   f"{result['seconds']:.1f} s")
+    rest = [arg for v in variants[1:] for arg in ("--scene", groups[v][0])]
+    if rest:
+        for label, result in _run([("compile rest", "the other scenes", rest + options)], 1):
+            total += result["compiled"]
+            click.echo(f"the rest of {len(variants) - 1} variants' kernels: "
+                       f"{result['compiled']} functions compiled, {result['seconds']:.1f} s")
+    click.echo(f"compiled {total} functions for {len(paths)} scenes ({len(variants)} "
+               f"variants) in {time.perf_counter() - start:.1f} s with up to "
+               f"{min(processes, len(jobs))} processes")
