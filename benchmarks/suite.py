@@ -21,8 +21,10 @@ In that process:
 4. unless told not to, the same scene with ``benchmarks.opengl.GLRenderer`` (Mesa
    llvmpipe): its median frame over the same number of frames (``GLRenderer.render``'s
    ``last_seconds``: clear, draw and glFinish, no upload or shader compile; ours is the
-   whole ``renderer.render`` call), the ratio ours / llvmpipe, and the PSNR of the two
-   images (``renderer.images.compare``).
+   whole ``renderer.render`` call) into an RGBA8 framebuffer, what a GL user renders
+   into (an RGBA32F one is slower and would flatter us), the ratio ours / llvmpipe,
+   and the PSNR of the two images (``renderer.images.compare``; GL's image for it is
+   drawn once more into an RGBA32F framebuffer, so that both images round by our rule).
 
 A scene whose first render compiled kernels (Numba's compile events) rather than loading
 them from the cache is measured again in another fresh process, since compiling raises
@@ -63,6 +65,9 @@ BENCHMARK_SCENES = (
 KERNEL_SCENES = (("flat", HERE / "kernels_flat.yaml"),
                  ("every feature", HERE / "kernels_full.yaml"))
 STARTUP_SCENE = EXAMPLES / "shading_modes.yaml"     # 640x480
+#: After STARTUP_SCENE's cold start: a scene of another variant, whose first image then
+#: compiles its own raster kernel with the shared kernels (and callees) cached.
+STARTUP_VARIANT_SCENE = EXAMPLES / "textures_maps.yaml"
 STARTUP_RUNS = 5
 RESOLUTIONS = ((640, 480), (1280, 720), (1920, 1080), (3840, 2160))
 #: The memory target's render: the heavy scene at 8K (one warm frame is enough for the peak).
@@ -75,11 +80,13 @@ TRIANGLE_SCENE = HERE / "many_small.yaml"
 
 #: Targets printed beside the figures (never asserted): key -> (text, test).
 TARGETS = {
-    "heavy_vs_gl": ("heavy scene at most 1.5x llvmpipe", lambda x: x <= 1.5),
-    "fill_vs_gl": ("fill-bound at most 2x llvmpipe", lambda x: x <= 2.0),
-    "many_small_tps": ("many small triangles at least 10M triangles/s", lambda x: x >= 10e6),
-    "startup_warm": ("640x480 process, warm cache, under 1.0 s", lambda x: x < 1.0),
-    "startup_cold": ("640x480 process, empty cache, under 20 s", lambda x: x < 20.0),
+    "heavy_vs_gl": ("heavy scene at most 0.7x llvmpipe", lambda x: x <= 0.7),
+    "fill_vs_gl": ("fill-bound at most 1.0x llvmpipe", lambda x: x <= 1.0),
+    "many_small_tps": ("many small triangles at least 20M triangles/s", lambda x: x >= 20e6),
+    "startup_warm": ("640x480 process, warm cache, under 0.5 s", lambda x: x < 0.5),
+    "startup_variant": ("first image of a new variant, shared kernels cached, under 4 s",
+                        lambda x: x < 4.0),
+    "startup_cold": ("640x480 process, empty cache, under 8 s", lambda x: x < 8.0),
     "heavy_memory": ("heavy scene peak memory under 500 MB", lambda x: x < 500.0),
     "huge_memory": ("7680x4320 render peak memory under 3 GB", lambda x: x < 3000.0),
 }
@@ -216,9 +223,10 @@ def _measure_gl(scene, ours, frames, threads, images):
         ok, reason = gl.available()
         if not ok:
             return {"error": reason, "unavailable": True}
-        theirs = gl.render(scene, repeats=max(1, frames))
+        theirs = gl.render(scene, repeats=1)                       # RGBA32F: the image
+        gl.render(scene, repeats=max(1, frames), dtype="f1")        # RGBA8: the timing
         out = {"renderer": str(gl.info.get("GL_RENDERER", "")), "median_s": gl.last_seconds,
-               "times_s": list(gl.last_times)}
+               "times_s": list(gl.last_times), "framebuffer": "RGBA8"}
         diff = images.compare(ours, theirs)
         out["psnr"] = None if math.isinf(diff.psnr) else diff.psnr   # JSON has no inf
         out["identical"] = diff.max_abs == 0
@@ -341,17 +349,23 @@ def _process_seconds(scene, cache_dir, output):
     return seconds
 
 
-def startup(scene=STARTUP_SCENE, runs=STARTUP_RUNS, progress=None):
+def startup(scene=STARTUP_SCENE, runs=STARTUP_RUNS, progress=None,
+            variant_scene=STARTUP_VARIANT_SCENE):
     """Wall time of whole ``scanline render`` processes on a 640x480 scene (start to
-    image written): first with an empty Numba cache, then ``runs`` times with the cache
-    that run filled (the median)."""
-    result = {"path": display_path(scene), "runs": runs}
+    image written): first with an empty Numba cache, then ``variant_scene`` (another
+    kernel variant: its raster kernel compiles, the shared kernels load), then ``runs``
+    times ``scene`` with the cache filled (the median)."""
+    result = {"path": display_path(scene), "runs": runs,
+              "variant_path": display_path(variant_scene)}
     try:
         with tempfile.TemporaryDirectory(prefix="scanline-bench-start-") as tmp:
             cache, image = Path(tmp) / "numba-cache", Path(tmp) / "first.png"
             if progress:
                 progress(f"start-up: {Path(scene).name}, empty cache")
             result["cold_s"] = _process_seconds(scene, cache, image)
+            if progress:
+                progress(f"start-up: {Path(variant_scene).name}, shared kernels cached")
+            result["variant_s"] = _process_seconds(variant_scene, cache, image)
             if progress:
                 progress(f"start-up: {Path(scene).name}, warm cache x{runs}")
             warm = [_process_seconds(scene, cache, image) for _ in range(runs)]
@@ -432,6 +446,7 @@ def targets(results, startup_result=None, huge_result=None):
         "many_small_tps": ((by_name["many_small"]["triangles_per_s"]
                             if "many_small" in by_name else None), "triangles/s"),
         "startup_warm": ((startup_result or {}).get("warm_s"), "s"),
+        "startup_variant": ((startup_result or {}).get("variant_s"), "s"),
         "startup_cold": ((startup_result or {}).get("cold_s"), "s"),
         "heavy_memory": ((by_name["heavy"]["peak_rss_mb"] if "heavy" in by_name else None),
                          "MB"),

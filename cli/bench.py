@@ -58,17 +58,22 @@ def _size(r):
     return size + (f"x{r['samples']}" if r.get("samples", 1) > 1 else "")
 
 
+def _ns_per_pixel(seconds, r):
+    return f"{1e9 * seconds / (r['width'] * r['height'] * r.get('samples', 1) ** 2):.1f}"
+
+
 def _gl_cells(r):
     gl = r.get("gl") or {}
     if not gl.get("median_s"):
-        return ["-", "-", "-"]
+        return ["-", "-", "-", "-"]
     psnr = "inf" if gl.get("psnr") is None else f"{gl['psnr']:.1f}"
-    return [f"{1000 * gl['median_s']:.1f}", f"{r['median_s'] / gl['median_s']:.2f}", psnr]
+    return [f"{1000 * gl['median_s']:.1f}", _ns_per_pixel(gl["median_s"], r),
+            f"{r['median_s'] / gl['median_s']:.2f}", psnr]
 
 
 def scene_lines(results):
-    heads = ["scene", "size", "triangles", "ms", "Mtri/s", "Mpx/s", "RSS MB", "heap MB",
-             *[h for _, h in STAGE_HEADS], "GL ms", "ours/GL", "PSNR"]
+    heads = ["scene", "size", "triangles", "ms", "ns/px", "Mtri/s", "Mpx/s", "RSS MB",
+             "heap MB", *[h for _, h in STAGE_HEADS], "GL ms", "GL ns/px", "ours/GL", "PSNR"]
     rows = []
     for r in results:
         name = r.get("name") or Path(r["path"]).stem
@@ -77,6 +82,7 @@ def scene_lines(results):
             continue
         stages = r.get("stages_s", {})
         cells = [name, _size(r), f"{r['triangles']:,}", f"{1000 * r['median_s']:.1f}",
+                 _ns_per_pixel(r["median_s"], r),
                  _num(r["triangles_per_s"], ".2f", 1e-6),
                  _num(r["shaded_pixels_per_s"], ".1f", 1e-6),
                  _mb(r.get("peak_rss_mb")), _mb(r.get("tracemalloc_peak_mb")),
@@ -93,14 +99,16 @@ def scene_lines(results):
 
 
 LEGEND = """\
-ms: median frame (the whole renderer.render call); Mtri/s: triangles in / median;
+ms: median frame (the whole renderer.render call); ns/px: ms per sample of the image
+(width x height x samples^2), in nanoseconds; Mtri/s: triangles in / median;
 Mpx/s: pixels shaded / median; RSS MB: peak resident memory of the scene's own fresh
 process (ru_maxrss: interpreter, Numba and the cached kernels included; a scene whose
 kernels had to compile is measured again once they are cached); heap MB: tracemalloc peak
 of one warm render (Python and NumPy allocations, the kernels' arrays included);
 geom, setup, raster, output: median ms of each stage (RenderStats); GL ms: llvmpipe's
-median frame (clear, draw, glFinish; no upload); ours/GL: ms / GL ms; PSNR: ours
-against llvmpipe's image in dB (inf: identical)."""
+median frame into an RGBA8 framebuffer (clear, draw, glFinish; no upload); GL ns/px:
+the same per sample; ours/GL: ms / GL ms; PSNR: ours against llvmpipe's image in dB
+(inf: identical)."""
 
 
 def _mb(value):
@@ -159,8 +167,12 @@ def startup_lines(s, targets):
         return out + [f"  failed: {s.get('reason')}"]
     for key, label, value, extra in (
             ("startup_cold", "empty cache", s["cold_s"], ""),
+            ("startup_variant", "new variant", s.get("variant_s"),
+             f" ({s.get('variant_path')}, the shared kernels cached)"),
             ("startup_warm", "warm cache", s["warm_s"],
              f" (median of {s['runs']}, min {min(s['warm_times_s']):.2f} s)")):
+        if value is None:
+            continue
         t = by_key[key]
         out.append(f"  {label:<11} {value:6.2f} s{extra}   target: {t['text'].split(', ')[-1]}"
                    f" ({'met' if t['met'] else 'missed'})")

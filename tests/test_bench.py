@@ -57,13 +57,15 @@ def test_table_prints(tiny, tmp_path):
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()
     head = next(line for line in lines if line.startswith("scene "))
-    for column in ("size", "triangles", "ms", "Mtri/s", "Mpx/s", "RSS MB", "heap MB",
-                   "raster", "GL ms", "ours/GL", "PSNR"):
+    for column in ("size", "triangles", "ms", "ns/px", "Mtri/s", "Mpx/s", "RSS MB",
+                   "heap MB", "raster", "GL ms", "GL ns/px", "ours/GL", "PSNR"):
         assert column in head
     row = next(line for line in lines if line.startswith("tiny "))
     cells = row.split()
     assert cells[1] == "48x32" and cells[2] == "224"
-    assert cells[-3:] == ["-", "-", "-"]          # no GL: its columns show "-"
+    assert cells[-4:] == ["-", "-", "-", "-"]     # no GL: its columns show "-"
+    median_ms = float(cells[3])
+    assert float(cells[4]) == pytest.approx(1e6 * median_ms / (48 * 32), rel=0.01, abs=0.1)
     assert len(row) <= len(head)                  # aligned under the header
     assert "threads" in lines[0]
     skipped = next(line for line in lines if line.startswith("broken "))
@@ -86,3 +88,29 @@ def test_huge_memory_target_reads_the_8k_worker():
     assert by_key(targets([], None, {"status": "ok", "peak_rss_mb": 3100.0}))["met"] is False
     assert by_key(targets([], None, {"status": "failed", "reason": "x"}))["value"] is None
     assert by_key(targets([]))["value"] is None
+
+
+def test_llvmpipe_is_timed_on_an_rgba8_framebuffer(gl, tiny, monkeypatch):
+    """The timed frames draw into RGBA8 (what a GL user renders into; RGBA32F is slower
+    and flattered us); the image compared is drawn into RGBA32F, rounded by our rule."""
+    import renderer
+    from renderer import images
+    from renderer.benchmarks.opengl import GLRenderer
+
+    calls = []
+    real = GLRenderer.render
+
+    def render(self, scene, repeats=1, dtype="f4"):
+        image = real(self, scene, repeats=repeats, dtype=dtype)
+        calls.append((dtype, repeats, self.last_seconds))
+        return image
+
+    monkeypatch.setattr(GLRenderer, "render", render)
+    scene = renderer.load_scene(tiny)
+    out = load_suite()._measure_gl(scene, renderer.render(scene), 3, None, images)
+    assert out["framebuffer"] == "RGBA8"
+    assert out["psnr"] is None or out["psnr"] > 40
+    timed = [c for c in calls if c[0] == "f1"]
+    assert len(timed) == 1 and timed[0][1] == 3
+    assert out["median_s"] == timed[0][2]
+    assert [c[0] for c in calls if c[0] != "f1"] == ["f4"]
