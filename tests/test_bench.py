@@ -64,8 +64,8 @@ def test_table_prints(tiny, tmp_path):
     cells = row.split()
     assert cells[1] == "48x32" and cells[2] == "224"
     assert cells[-4:] == ["-", "-", "-", "-"]     # no GL: its columns show "-"
-    median_ms = float(cells[3])
-    assert float(cells[4]) == pytest.approx(1e6 * median_ms / (48 * 32), rel=0.01, abs=0.1)
+    median_ms = float(cells[3])     # printed to 0.1 ms: ns/px agrees within that rounding
+    assert abs(float(cells[4]) - 1e6 * median_ms / (48 * 32)) <= 1e6 * 0.05 / (48 * 32) + 0.1
     assert len(row) <= len(head)                  # aligned under the header
     assert "threads" in lines[0]
     skipped = next(line for line in lines if line.startswith("broken "))
