@@ -4,18 +4,23 @@ For CI images and containers: after it, a render of any of those scenes compiles
 nothing. Without SCENE, every example scene in scenes/ (each variant they use).
 
 The scenes are grouped by kernel variant (renderer/variants.py) and compiled in child
-processes (``python -m renderer.precompile``), as many at a time as this process may
+processes, as many at a time as this process may
 use cores, since Numba compiles one function at a time per process:
 
 1. at once: one child renders the first variant's scene, which compiles the kernels
    every variant shares (vertices, faces, bands, resolve) and its raster kernel, while
-   the others compile the other variants' raster kernels, one a child;
+   the others compile the other variants' raster kernels, one a child
+   (``python -m renderer.precompile``);
 2. then one child renders every other scene once: their raster kernels load from the
    cache, and what is left (the few kernels a variant adds besides its raster kernel)
    compiles, one process, so that no two processes write one kernel's cache entry.
+
+A scene job is this module run as a program (``python -m renderer.cli.compile --scene
+PATH ... [--set KEY=VALUE ...]``, :func:`worker`).
 """
 import json
 import os
+import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -53,7 +58,8 @@ def _run(jobs, processes):
 
     def one(job):
         key, label, argv = job
-        precompile.spawn(key, argv)
+        module = "renderer.cli.compile" if argv[0] == "--scene" else "renderer.precompile"
+        precompile.spawn(key, module, argv)
         status, out, err = precompile.finish(key)
         if status != 0:
             lines = [line for line in (err or out).splitlines() if line.strip()]
@@ -107,3 +113,27 @@ def compile_command(scenes, sets, processes):
     click.echo(f"compiled {total} functions for {len(paths)} scenes ({len(variants)} "
                f"variants) in {time.perf_counter() - start:.1f} s with up to "
                f"{min(processes, len(jobs))} processes")
+
+
+def worker(argv):
+    """A scene job: render each ``--scene`` once (every kernel it uses compiles into the
+    cache) with the ``--set`` overrides; prints a JSON line with the functions compiled
+    and the seconds."""
+    from renderer import pipeline, precompile
+    from renderer.scene import load_scene
+
+    start = time.perf_counter()
+    paths = [argv[k + 1] for k in range(len(argv) - 1) if argv[k] == "--scene"]
+    sets = [argv[k + 1] for k in range(len(argv) - 1) if argv[k] == "--set"]
+
+    def render_all():
+        for path in paths:
+            pipeline.render(load_scene(path, sets), threads=1)
+
+    compiled = precompile.compiled_functions(render_all)
+    print(json.dumps({"compiled": compiled, "seconds": time.perf_counter() - start}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(worker(sys.argv[1:]))

@@ -23,6 +23,25 @@ class _Group(click.Group):
 
     command_class = Command
 
+    #: Commands in modules of their own, imported only when named (or listed by --help),
+    #: so that `scanline render` does not pay for their imports.
+    lazy = {"stability": ("renderer.cli.stability", "stability"),
+            "bench": ("renderer.cli.bench", "bench"),
+            "accuracy": ("renderer.cli.accuracy", "accuracy"),
+            "check": ("renderer.cli.check", "check_command"),
+            "compile": ("renderer.cli.compile", "compile_command")}
+
+    def list_commands(self, ctx):
+        return sorted({*super().list_commands(ctx), *self.lazy})
+
+    def get_command(self, ctx, name):
+        if name in self.lazy and name not in self.commands:
+            import importlib
+
+            module, attribute = self.lazy[name]
+            self.add_command(getattr(importlib.import_module(module), attribute), name)
+        return super().get_command(ctx, name)
+
     def main(self, args=None, prog_name=None, **extra):
         try:
             return super().main(args=args, prog_name=prog_name, standalone_mode=False,
@@ -199,17 +218,6 @@ def diff(a, b, tolerance, max_fraction, output):
         images.write_image(images.diff_image(first, second, tolerance=tolerance), output)
     sys.exit(0 if result.agree else 1)
 
-
-from renderer.cli.stability import stability  # noqa: E402 (a command in its own module)
-main.add_command(stability)
-from renderer.cli.bench import bench  # noqa: E402
-main.add_command(bench)
-from renderer.cli.accuracy import accuracy  # noqa: E402
-main.add_command(accuracy)
-from renderer.cli.check import check_command  # noqa: E402
-main.add_command(check_command)
-from renderer.cli.compile import compile_command  # noqa: E402
-main.add_command(compile_command)
 
 
 def _terminated(signum, _frame):

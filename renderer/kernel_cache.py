@@ -20,6 +20,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
 MARKER = "scanline-source.digest"
+STAMP = "scanline-source.stamp"
 
 
 def _module_path(name):
@@ -168,18 +169,41 @@ def _no_writable_cache():
          "compile in memory for this run")
 
 
+def source_stamp():
+    """A digest of every package source's path, size and modification time: what
+    :func:`check` compares first, since reading and hashing the sources (25 ms) is most
+    of a warm start's check and they rarely change."""
+    digest = hashlib.sha256()
+    for path in sorted(PACKAGE.rglob("*.py")):
+        st = path.stat()
+        digest.update(f"{path}\0{st.st_size}\0{st.st_mtime_ns}\0".encode())
+    return digest.hexdigest()
+
+
 def check():
     """Drop cached kernels compiled from other sources than the present ones, and find
-    a writable place for the cache if the usual ones are not."""
+    a writable place for the cache if the usual ones are not.
+
+    Beside the marker (the digest of the kernel sources) a stamp file keeps the
+    :func:`source_stamp` the digest was computed at: while the stamp and the marker
+    agree with it, the sources are not read again."""
     _no_writable_cache()
     try:
-        digest = source_digest()
         dirs, marker = _cache_dirs()
-        if marker.exists() and marker.read_text() == digest:
-            return
-        _drop(dirs)
-        marker.parent.mkdir(parents=True, exist_ok=True)
-        marker.write_text(digest)
+        stamp_file = marker.with_name(STAMP)
+        stamp = source_stamp()
+        try:
+            known_stamp, known_digest = stamp_file.read_text().split()
+            if known_stamp == stamp and marker.read_text() == known_digest:
+                return
+        except (OSError, ValueError):
+            pass
+        digest = source_digest()
+        if not (marker.exists() and marker.read_text() == digest):
+            _drop(dirs)
+            marker.parent.mkdir(parents=True, exist_ok=True)
+            marker.write_text(digest)
+        stamp_file.write_text(f"{stamp} {digest}\n")
     except OSError:
         pass  # a read-only cache: Numba does not use it, nothing is stale
 

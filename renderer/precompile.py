@@ -118,11 +118,11 @@ def stop():
         child.wait()
 
 
-def spawn(key, argv):
-    """Start ``python -m renderer.precompile ARGV...`` (a compile job of ``scanline
-    compile``) with its output captured; kept with the children :func:`stop` ends."""
+def spawn(key, module, argv):
+    """Start ``python -m MODULE ARGV...`` (a compile job of ``scanline compile``) with
+    its output captured; kept with the children :func:`stop` ends."""
     root = Path(__file__).resolve().parents[1]
-    child = subprocess.Popen([sys.executable, "-m", "renderer.precompile", *argv], cwd=root,
+    child = subprocess.Popen([sys.executable, "-m", module, *argv], cwd=root,
                              stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     _pending[key] = child
@@ -138,36 +138,27 @@ def finish(key):
     return child.returncode, out, err
 
 
-def _compile_scenes(paths, overrides):
-    """Render each scene once, so that every kernel it uses is compiled into the cache."""
-    from . import pipeline
-    from .scene import load_scene
+def compiled_functions(call):
+    """Run ``call()``; the number of functions Numba compiled meanwhile (its compile
+    events, callees included: none when everything loaded from the cache)."""
+    from numba.core import event
 
-    for path in paths:
-        pipeline.render(load_scene(path, overrides), threads=1)
+    with event.install_recorder("numba:compile") as recorded:
+        call()
+    return sum(1 for _, ev in recorded.buffer if ev.is_start)
 
 
 def main(argv=None):
-    """The child. ``VARIANT_JSON``: compile the raster kernel of the variant given as a
-    JSON list. ``--scene PATH ... [--set KEY=VALUE ...]``: render those scenes once each,
-    compiling every kernel they use (``scanline compile``); prints a JSON line with the
-    functions compiled and the seconds."""
+    """The child: compile the raster kernel of the variant given as a JSON list; prints
+    a JSON line with the functions compiled and the seconds."""
     from . import variants
     from .raster import scanline
 
-    from numba.core import event
-
     argv = sys.argv[1:] if argv is None else argv
     start = time.perf_counter()
-    with event.install_recorder("numba:compile") as recorded:
-        if argv and argv[0] in ("--scene", "--set"):
-            _compile_scenes([argv[k + 1] for k in range(len(argv) - 1) if argv[k] == "--scene"],
-                            [argv[k + 1] for k in range(len(argv) - 1) if argv[k] == "--set"])
-        else:
-            variant = variants.Variant(*json.loads(argv[0]))
-            kernel = scanline.raster_kernel(variant)
-            kernel(*raster_arguments(variant))
-    compiled = sum(1 for _, ev in recorded.buffer if ev.is_start)
+    variant = variants.Variant(*json.loads(argv[0]))
+    kernel = scanline.raster_kernel(variant)
+    compiled = compiled_functions(lambda: kernel(*raster_arguments(variant)))
     print(json.dumps({"compiled": compiled, "seconds": time.perf_counter() - start}))
     return 0
 

@@ -56,3 +56,20 @@ def test_the_cache_folders_are_numbas_own():
     for folder in (kernel_cache.PACKAGE, kernel_cache.PACKAGE / "raster"):
         assert kernel_cache._numba_subpath(folder) == \
             _CacheLocator.get_suitable_cache_subpath(str(folder / "any.py"))
+
+
+def test_unchanged_sources_are_not_read_again(tmp_path, monkeypatch):
+    """The stamp (sizes and times of the sources) stands for the digest while it holds;
+    a source touched since makes check() read and hash the sources again."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    kernel_cache.check()
+    assert (tmp_path / kernel_cache.STAMP).exists()
+    calls = []
+    real = kernel_cache.source_digest
+    monkeypatch.setattr(kernel_cache, "source_digest", lambda: calls.append(1) or real())
+    kernel_cache.check()
+    assert calls == []
+    monkeypatch.setattr(kernel_cache, "source_stamp", lambda: "touched since")
+    kernel_cache.check()
+    assert calls == [1]
+    assert (tmp_path / kernel_cache.MARKER).read_text() == real()
