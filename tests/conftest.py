@@ -16,7 +16,16 @@ pytest puts this folder on sys.path, the way tests/golden_scenes.py is imported.
 - gl: the OpenGL reference renderer (renderer.benchmarks.opengl), one per session,
   skipped with its reason where EGL/llvmpipe cannot start; assert_agrees_with_gl: the
   bar our images meet against it (tests/test_opengl.py says why these numbers).
+
+A whole run in parallel (the README's `python -m pytest -q`: pytest-xdist's workers,
+``-n auto`` in pyproject.toml) first fills the kernel cache with ``scanline compile``
+(pytest_sessionstart, in the controller, before the workers start): every example
+scene's kernels compile once, on every core, instead of once in each worker that meets
+them first. A run of chosen tests skips it.
 """
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +40,20 @@ MODELS = ROOT.parent / "shared" / "models"
 GL_MIN_PSNR = 40.0
 GL_EDGE_TOLERANCE = 8          # of 255
 GL_MAX_EDGE_FRACTION = 0.005   # of the pixels
+
+
+def pytest_sessionstart(session):
+    config = session.config
+    if (hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None)
+            or config.args_source != pytest.Config.ArgsSource.TESTPATHS):
+        return
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "renderer.cli.main", "compile"], cwd=ROOT,
+                          capture_output=True, text=True)
+    lines = (done.stdout if done.returncode == 0 else done.stderr).strip().splitlines()
+    config.get_plugin("terminalreporter").write_line(
+        f"kernel cache filled by `scanline compile` in {time.perf_counter() - start:.0f} s: "
+        + (lines[-1] if lines else f"exit status {done.returncode}"))
 
 
 def model(*parts):
