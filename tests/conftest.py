@@ -51,7 +51,7 @@ def pytest_sessionstart(session):
     done = subprocess.run([sys.executable, "-m", "renderer.cli.main", "compile"], cwd=ROOT,
                           capture_output=True, text=True)
     lines = (done.stdout if done.returncode == 0 else done.stderr).strip().splitlines()
-    config.get_plugin("terminalreporter").write_line(
+    config.pluginmanager.get_plugin("terminalreporter").write_line(
         f"kernel cache filled by `scanline compile` in {time.perf_counter() - start:.0f} s: "
         + (lines[-1] if lines else f"exit status {done.returncode}"))
 
