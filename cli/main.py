@@ -146,8 +146,8 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     # With an empty kernel cache: the raster kernel compiles in a second process while
     # this one compiles the geometry stage. Either compiling is said on stderr, once.
     child = precompile.start(variant)
-    seconds = estimate(variant, child) if not quiet else 0.0
-    watch = CompileWatch(on_first=(lambda: say_compiling(seconds)) if not quiet else None)
+    watch = CompileWatch(on_first=None if quiet else
+                         lambda: say_compiling(estimate(variant, child)))
     if child:
         watch.announce()
     loaded_at = time.perf_counter()
