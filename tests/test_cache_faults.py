@@ -57,20 +57,32 @@ def test_recovering_leaves_other_errors_alone():
 
     with pytest.raises(ValueError, match="not the cache"):
         kernel_cache.recovering(fails)
-def _cached_copy(tmp_path):
-    """A private cache folder holding this scene's compiled kernels."""
-    cache = tmp_path / "cache"
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory):
+    """A cache folder holding this scene's compiled kernels and the image they drew,
+    compiled once for the tests of this module (each damages a copy of its own)."""
+    folder = tmp_path_factory.mktemp("compiled")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(folder / "cache"))
     done = subprocess.run([sys.executable, "-m", "renderer.cli.main", "render", str(SCENE),
-                           "-o", str(tmp_path / "first.png"), "--quiet"], env=env,
+                           "-o", str(folder / "first.png"), "--quiet"], env=env,
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    return cache, env
+    return folder
+
+
+def _cached_copy(tmp_path, compiled):
+    """A private cache folder holding this scene's compiled kernels (and first.png)."""
+    import shutil
+
+    cache = tmp_path / "cache"
+    shutil.copytree(compiled / "cache", cache)
+    shutil.copy(compiled / "first.png", tmp_path / "first.png")
+    return cache, dict(os.environ, NUMBA_CACHE_DIR=str(cache))
 
 
 @pytest.mark.parametrize("damage", ["garbage", "truncated", "empty index"])
-def test_a_corrupt_cache_file_is_dropped_and_the_run_goes_on(tmp_path, damage):
-    cache, env = _cached_copy(tmp_path)
+def test_a_corrupt_cache_file_is_dropped_and_the_run_goes_on(tmp_path, damage, compiled):
+    cache, env = _cached_copy(tmp_path, compiled)
     data = sorted(cache.rglob("*resolve_rows*.nbc"))
     index = sorted(cache.rglob("*resolve_rows*.nbi"))
     assert data and index
