@@ -25,11 +25,15 @@ def load_scene(path, overrides=()):
     return _load(path, overrides)
 
 
-def render(scene, threads=None, stats=None):
-    """Render a Scene to an (H, W, 3) uint8 array; see renderer.pipeline.render."""
+def render(scene, threads=None, stats=None, outputs=None):
+    """Render a Scene to an (H, W, 3) uint8 array; with ``outputs`` (names such as
+    ("color", "depth", "object_id")), a dict name -> array; see renderer.pipeline.render
+    and renderer.outputs."""
     from .pipeline import render as _render
 
-    return _render(scene, threads=threads, stats=stats)
+    if outputs is None:
+        return _render(scene, threads=threads, stats=stats)
+    return _render(scene, threads=threads, stats=stats, outputs=outputs)
 
 
 __all__ = ["load_scene", "render", "__version__"]

@@ -229,23 +229,34 @@ BANDS_PER_CALL = 4
 SAMPLE_DTYPE = np.float32
 
 
-def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE):
-    """Render a Scene to an (H, W, 3) uint8 array (row 0 at the top).
+def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE, outputs=None):
+    """Render a Scene to an (H, W, 3) uint8 array (row 0 at the top); with ``outputs``
+    (names from renderer.outputs.NAMES), a dict name -> array of those outputs instead.
 
     threads      : number of threads (default: the cores this process may use)
     stats        : a RenderStats to fill, or None
     sample_dtype : the colour sample buffer's type; np.float64 keeps every sample in
                    double precision (the stability suite compares the two)
+    outputs      : None (the image), or names such as ("color", "depth"): the outputs
+                   beyond colour are computed by renderer/outputs.py, only when asked
 
     A cached kernel that cannot be read (a corrupt or truncated file) is dropped and
     compiled again (kernel_cache.recovering). Ctrl-C stops the raster threads within a
     few bands (see _render).
     """
+    names = None if outputs is None else _outputs().check_names(outputs)
     return kernel_cache.recovering(
-        lambda: _render_once(scene, threads, stats, np.dtype(sample_dtype)))
+        lambda: _render_once(scene, threads, stats, np.dtype(sample_dtype), names))
 
 
-def _render_once(scene, threads, stats, sample_dtype):
+def _outputs():
+    """renderer.outputs, imported when a render asks for outputs beyond colour."""
+    from . import outputs
+
+    return outputs
+
+
+def _render_once(scene, threads, stats, sample_dtype, names=None):
     t0 = time.perf_counter()
     width, height = scene.image.width, scene.image.height
     variant = variants.variant_for(scene)
@@ -263,10 +274,11 @@ def _render_once(scene, threads, stats, sample_dtype):
     pool = ThreadPoolExecutor(threads) if threads > 1 else None
     try:
         with workspace.borrowed() as ws:
+            extra = {}   # the outputs beyond colour, when ``names`` asks for some
             image, counters, counts, seconds = _render(scene, variant, view, proj, eye,
                                                        view_dir, ortho, ambient, dirlights,
                                                        ptlights, materials, threads, pool, t0,
-                                                       sample_dtype, ws)
+                                                       sample_dtype, ws, names, extra)
     finally:
         if pool is not None:
             pool.shutdown()
@@ -276,13 +288,17 @@ def _render_once(scene, threads, stats, sample_dtype):
         stats.counts["fragments"] = int(counts[:, scanline.COUNT_FRAGMENTS].sum())
         stats.counts["pixels shaded"] = int(counts[:, scanline.COUNT_SHADED].sum())
         stats.seconds.update(seconds)
-    return image
+    if names is None:
+        return image
+    extra["color"] = image
+    return {name: extra[name] for name in names}
 
 
 def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights, ptlights,
-            materials, threads, pool, t0, sample_dtype, ws):
+            materials, threads, pool, t0, sample_dtype, ws, names=None, extra=None):
     """The stages of render: (image, geometry counters, raster counts, seconds). The
-    scratch arrays come from workspace ``ws``; the image is a new array."""
+    scratch arrays come from workspace ``ws``; the image is a new array. The outputs in
+    ``names`` other than color go into the dict ``extra`` (renderer/outputs.py)."""
     s = scene.render.samples
     width, height = scene.image.width, scene.image.height
     bw, bh = width * s, height * s
@@ -381,4 +397,15 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     t4 = time.perf_counter()
     seconds = {"geometry": t1 - t0, "setup": t2 - t1, "raster and shade": t3 - t2,
                "output": t4 - t3}
+    if names and set(names) - {"color"}:
+        # Outputs beyond colour, from the arrays of this render (renderer/outputs.py);
+        # a render that asks for none never gets here, so compiles none of it.
+        out = _outputs()
+        extra.update(out.compute(
+            names, scene, variants.output_flags(variant, names), proj, clip, codes, ndc,
+            order, (pos, nrm, uvs, tans, vert_mat, faces, face_mat), opos, materials, pack,
+            proc, colour, s, screen, tris, tri_mat, geometry.CULL_MODES[scene.render.cull],
+            eye, view_dir, ortho, ambient, dirlights, ptlights, variant.zbuffer, pool,
+            threads))
+        seconds["outputs"] = time.perf_counter() - t4
     return image, counters, counts, seconds

@@ -51,6 +51,30 @@ class GeometryFlags(NamedTuple):
     has_const: bool   # triangles carry a colour, tri_colour (some are flat or unlit)
 
 
+class OutputFlags(NamedTuple):
+    """The compile-time flags of the outputs' deferred pass (renderer/outputs.py): which
+    outputs it fills beyond depth and object_id, and the maps the normal output passes
+    through. Not part of Variant: the outputs are asked for per run, and the colour
+    kernels of a scene stay the same whatever is asked."""
+
+    normal: bool             # the normal output
+    uv: bool                 # the uv output
+    normal_map: bool = False  # normal maps (per-pixel modes), as the colour kernel has them
+    bump_map: bool = False
+    tangent: bool = False     # tangent frames (tangent-space normal maps, image bump maps)
+    object_position: bool = False   # procedural bump maps' object-space position
+
+
+def output_flags(variant, names):
+    """The OutputFlags of the outputs ``names`` for a scene of ``variant``."""
+    normal = "normal" in names
+    return OutputFlags(normal=normal, uv="uv" in names,
+                       normal_map=normal and variant.has_normal_map,
+                       bump_map=normal and variant.has_bump_map,
+                       tangent=normal and variant.need_tangent,
+                       object_position=normal and variant.has_bump_map and variant.procedural)
+
+
 class Variant(NamedTuple):
     """The compile-time flags of one kernel variant, every stage's."""
 
