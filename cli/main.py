@@ -45,6 +45,26 @@ def main():
     """scanline: a Numba scanline rasteriser for scene YAML files."""
 
 
+def _parse_aovs(aovs, depth_scale):
+    """--aov NAME=PATH values as (name, path) pairs; a bad one is a usage error."""
+    from renderer.kinds import OUTPUT_NAMES as NAMES
+
+    if not (depth_scale > 0 and depth_scale < float("inf")):
+        raise click.BadParameter(f"must be a positive number, got {depth_scale}",
+                                 param_hint="--depth-scale")
+    pairs = []
+    for value in aovs:
+        name, sep, path = value.partition("=")
+        if not sep or not path:
+            raise click.BadParameter(f"{value!r}: expected NAME=PATH, e.g. "
+                                     "depth=depth.exr", param_hint="--aov")
+        if name not in NAMES:
+            raise click.BadParameter(f"{value!r}: unknown output {name!r} (known: "
+                                     f"{', '.join(NAMES)})", param_hint="--aov")
+        pairs.append((name, path))
+    return pairs
+
+
 def _overrides(width, height, samples, sets):
     out = list(sets)
     if width is not None:
@@ -86,9 +106,15 @@ _set_option = click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
               help="Render on the Dask cluster whose scheduler is at this address.")
 @click.option("--resume", is_flag=True,
               help="Skip outputs that already exist and read back as images.")
+@click.option("--aov", "aovs", multiple=True, metavar="NAME=PATH",
+              help="Also write an output beyond colour: depth, normal, object_id, uv, "
+                   "alpha, linear (or color) to PATH, as .npy, .exr or .png by its "
+                   "extension. Repeatable.")
+@click.option("--depth-scale", type=float, default=1000.0, show_default=True,
+              help="A depth PNG holds round(depth * this) in 16 bits.")
 @click.version_option(__version__, "--version", prog_name="scanline")
 def render(scenes, output, width, height, samples, sets, threads, stats, quiet, frame_range,
-           workers, scheduler, resume):
+           workers, scheduler, resume, aovs, depth_scale):
     """Render SCENE... to images: one file, or several scenes and animation frames.
 
     Prints one line on success (the image written, its size, the time) unless --quiet,
@@ -100,6 +126,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     from . import batch
 
     start = time.perf_counter()
+    aov = _parse_aovs(aovs, depth_scale)
     frames = batch.parse_frames(frame_range)
     overrides = _overrides(width, height, samples, sets)
     loaded = [(Path(path).stem, scene_mod.load_scene(path, overrides)) for path in scenes]
@@ -110,11 +137,17 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     if many:
         if stats:
             raise click.UsageError("--stats reports one image; render one scene for it")
+        if aov:
+            raise click.UsageError("--aov writes the outputs of one image; render one "
+                                   "scene (and frame) with it")
         sys.exit(batch.run(loaded, output, frames, workers, scheduler, threads, resume,
                            quiet))
     (_, loaded), = loaded
     scene = scenes[0]
-    images.check_output_path(output, (loaded.image.width, loaded.image.height))
+    size = (loaded.image.width, loaded.image.height)
+    images.check_output_path(output, size)
+    for name, path in aov:   # every output checked before anything renders
+        images.check_output_file(name, path, size)
     from renderer import pipeline, precompile, variants
 
     variant = variants.variant_for(loaded)
@@ -127,9 +160,16 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     precompile.start(variant)
     loaded_at = time.perf_counter()
     record = pipeline.RenderStats()
-    image = pipeline.render(loaded, threads=threads, stats=record)
+    if aov:
+        result = pipeline.render(loaded, threads=threads, stats=record,
+                                 outputs=("color",) + tuple(name for name, _ in aov))
+        image = result["color"]
+    else:
+        image = pipeline.render(loaded, threads=threads, stats=record)
     rendered_at = time.perf_counter()
     images.write_image(image, output)
+    for name, path in aov:
+        images.write_output(name, result[name], path, depth_scale)
     reason = record.nothing_drawn()
     if reason:
         click.echo(f"warning: {scene}: nothing drawn: {reason}", err=True)

@@ -135,21 +135,7 @@ def check_output_path(path, size=None):
         and similar one-line messages naming the path.
     """
     name = os.fspath(path)
-    folder = os.path.dirname(name)
-    shown_folder = folder or "."
-    if folder and not os.path.exists(folder):
-        raise OutputError(f"{name}: folder '{folder}' does not exist")
-    if not os.path.isdir(shown_folder):
-        raise OutputError(f"{name}: '{folder}' is not a folder")
-    if os.path.isdir(name):
-        raise OutputError(f"{name}: is a folder, not an image file")
-    try:
-        longest = os.pathconf(shown_folder, "PC_NAME_MAX")
-    except (OSError, ValueError):
-        longest = 255
-    if len(os.fsencode(os.path.basename(name))) > longest:
-        raise OutputError(f"{_cut(name)}: the file name is longer than this folder allows "
-                          f"({longest} bytes)")
+    shown_folder = _check_place(name)
     ext = os.path.splitext(name)[1]
     if not ext:
         raise OutputError(
@@ -168,6 +154,27 @@ def check_output_path(path, size=None):
         raise OutputError(f"{name}: {fmt} holds images up to {limit} pixels a side, "
                           f"this one is {size[0]}x{size[1]}")
     return fmt
+
+
+def _check_place(name):
+    """The checks of a file's place (its folder exists and is one, the name is not a
+    folder and fits); returns the folder, "." for a bare name."""
+    folder = os.path.dirname(name)
+    shown_folder = folder or "."
+    if folder and not os.path.exists(folder):
+        raise OutputError(f"{name}: folder '{folder}' does not exist")
+    if not os.path.isdir(shown_folder):
+        raise OutputError(f"{name}: '{folder}' is not a folder")
+    if os.path.isdir(name):
+        raise OutputError(f"{name}: is a folder, not an image file")
+    try:
+        longest = os.pathconf(shown_folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        longest = 255
+    if len(os.fsencode(os.path.basename(name))) > longest:
+        raise OutputError(f"{_cut(name)}: the file name is longer than this folder allows "
+                          f"({longest} bytes)")
+    return shown_folder
 
 
 def _cut(name, most=120):
@@ -406,6 +413,139 @@ def write_image(array, path):
         ``array`` is not an (H, W, 3) uint8 array.
     """
     write_bytes(encode_image(array, path), path)
+
+
+# ------------------------------------------------------------ outputs beyond colour
+# SCENE_FORMAT.md, "Outputs": .npy holds any output as it is; .exr the float ones
+# (OpenEXR, 32-bit float channels: depth as Z, three-channel outputs as R, G, B, uv as
+# R, G, alpha as A); .png depth as 16 bits of round(depth * depth_scale), normal as 8
+# bits of round(255 (n + 1) / 2), object_id as 16 bits of id + 1, alpha as 8 bits; color
+# goes to any image format, as -o does.
+
+#: The outputs each file kind can hold ("image": any format Pillow writes).
+OUTPUT_FILES = {
+    ".npy": ("color", "linear", "depth", "normal", "object_id", "uv", "alpha"),
+    ".exr": ("linear", "depth", "normal", "uv", "alpha"),
+    ".png": ("color", "depth", "normal", "object_id", "alpha"),
+}
+
+#: OpenEXR channel names of each float output.
+EXR_CHANNELS = {"depth": ("Z",), "linear": ("R", "G", "B"), "normal": ("R", "G", "B"),
+                "uv": ("R", "G"), "alpha": ("A",)}
+
+#: The PNG bit depth of each output a .png can hold.
+PNG_BITS = {"color": 8, "depth": 16, "normal": 8, "object_id": 16, "alpha": 8}
+
+
+def check_output_file(name, path, size=None):
+    """Check, before rendering, that output ``name`` (renderer.outputs.NAMES) can be
+    written to ``path``: its place as for any image, and a file kind that holds it.
+    Returns the kind: ".npy", ".exr", ".png" or a Pillow format name (color only).
+
+    Raises OutputError in one line naming the path and the output, e.g.
+    ``ids.jpg: a .jpg file cannot hold object_id (it can go to .npy, .png)``.
+    """
+    path = os.fspath(path)
+    ext = os.path.splitext(path)[1].lower()
+    if name == "color" and ext not in (".npy", ".exr"):
+        check_output_path(path, size)
+        return ext if ext == ".png" else _format_for(ext)
+    if ext not in OUTPUT_FILES or name not in OUTPUT_FILES[ext]:
+        holders = [e for e, held in OUTPUT_FILES.items() if name in held]
+        what = f"a {ext} file" if ext else "a file without an extension"
+        raise OutputError(f"{path}: {what} cannot hold {name} (it can go to "
+                          f"{', '.join(holders)})")
+    folder = _check_place(path)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"{path}: folder '{folder}' is not writable")
+    return ext
+
+
+def encode_output(name, array, path, depth_scale=1000.0):
+    """The bytes of output ``name``'s ``array`` in the file kind of ``path`` (see
+    :func:`check_output_file`), the file itself untouched: what :func:`write_output`
+    writes."""
+    kind = check_output_file(name, path)
+    path = os.fspath(path)
+    array = np.asarray(array)
+    if kind == ".npy":
+        buffer = io.BytesIO()
+        np.save(buffer, array, allow_pickle=False)
+        return buffer.getvalue()
+    if kind == ".exr":
+        return _encode_exr(name, array, path)
+    if name == "color":
+        return encode_image(array, path)
+    if name == "depth":
+        scaled = np.asarray(array, np.float64) * float(depth_scale)
+        ok = np.isfinite(scaled) & (scaled >= 0) & (scaled < 65535.5)
+        pixels = np.where(ok, np.floor(np.where(ok, scaled, 0) + 0.5), 0).astype(np.uint16)
+    elif name == "normal":
+        unit = np.nan_to_num(np.asarray(array, np.float64))
+        pixels = np.floor(255.0 * (np.clip(unit, -1, 1) + 1.0) / 2.0 + 0.5).astype(np.uint8)
+    elif name == "object_id":
+        if array.size and int(array.max()) >= 65535:
+            raise OutputError(f"{path}: a 16-bit PNG holds object_id up to 65534, this "
+                              f"image has {int(array.max())}")
+        pixels = (array.astype(np.int64) + 1).clip(0, 65535).astype(np.uint16)
+    else:   # alpha
+        alpha = np.clip(np.nan_to_num(np.asarray(array, np.float64)), 0, 1)
+        pixels = np.floor(255.0 * alpha + 0.5).astype(np.uint8)
+    buffer = io.BytesIO()
+    try:
+        Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format="PNG")
+    except (OSError, ValueError) as exc:
+        raise OutputError(f"{path}: cannot write image: {_reason(exc)}") from exc
+    return buffer.getvalue()
+
+
+def _encode_exr(name, array, path):
+    """An OpenEXR file of a float output (32-bit float channels, ZIP compressed), as
+    bytes: written by the OpenEXR library to a temporary file, then read."""
+    import OpenEXR
+
+    data = np.ascontiguousarray(array, dtype=np.float32)
+    names = EXR_CHANNELS[name]
+    planes = [data] if data.ndim == 2 else [data[:, :, k] for k in range(data.shape[2])]
+    channels = {c: np.ascontiguousarray(plane) for c, plane in zip(names, planes)}
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    with tempfile.TemporaryDirectory() as folder:
+        tmp = os.path.join(folder, "output.exr")
+        try:
+            OpenEXR.File(header, channels).write(tmp)
+            with open(tmp, "rb") as written:
+                return written.read()
+        except (OSError, RuntimeError, ValueError, TypeError) as exc:
+            raise OutputError(f"{path}: cannot write image: {_reason(exc)}") from exc
+
+
+def write_output(name, array, path, depth_scale=1000.0):
+    """Write output ``name`` atomically to ``path`` (:func:`encode_output`, then
+    :func:`write_bytes`)."""
+    write_bytes(encode_output(name, array, path, depth_scale), path)
+
+
+def read_output(path):
+    """An output file read back as an array: .npy as saved; .exr as float32, (H, W) for
+    one channel, else its channels in R, G, B order; .png as its integers (uint8 or
+    uint16, (H, W) grey or (H, W, 3))."""
+    path = os.fspath(path)
+    ext = os.path.splitext(path)[1].lower()
+    try:
+        if ext == ".npy":
+            return np.load(path, allow_pickle=False)
+        if ext == ".exr":
+            import OpenEXR
+
+            with OpenEXR.File(path, separate_channels=True) as exr:
+                found = exr.channels()
+                order = [c for c in ("R", "G", "B", "A", "Z") if c in found]
+                planes = [np.array(found[c].pixels, dtype=np.float32) for c in order]
+            return planes[0] if len(planes) == 1 else np.stack(planes, axis=2)
+        with Image.open(path) as picture:
+            return np.array(picture)
+    except (OSError, ValueError, RuntimeError) as exc:
+        raise OutputError(f"{path}: cannot read output: {_reason(exc)}") from exc
 
 
 def _fsync_folder(folder):

@@ -77,3 +77,8 @@ TEX_NONE = 0
 TEX_IMAGE = 1
 TEX_PROCEDURAL = 2
 TEXTURE_KINDS = {"none": TEX_NONE, "image": TEX_IMAGE, "procedural": TEX_PROCEDURAL}
+
+# --- outputs: renderer.render(scene, outputs=...), scanline render --aov -------------
+
+#: The outputs a render can return (SCENE_FORMAT.md, "Outputs"), in the contract's order.
+OUTPUT_NAMES = ("color", "linear", "depth", "normal", "object_id", "uv", "alpha")

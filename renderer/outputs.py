@@ -44,11 +44,12 @@ from numba import njit
 from . import geometry, shading
 from .raster import scanline, visibility
 from .raster.scanline import plane_gradient, sort_by_y
+from .kinds import OUTPUT_NAMES
 from .shading import FLAT, MAT_MODE, MATCAP, PHONG, PHONG_MAP
 from .tolerances import MIN_SCREEN_AREA
 
 #: Every output name, in the contract's order (SCENE_FORMAT.md, "Outputs").
-NAMES = ("color", "linear", "depth", "normal", "object_id", "uv", "alpha")
+NAMES = OUTPUT_NAMES
 
 #: What each output is: dtype and channels (1: an (H, W) array).
 KINDS = {"color": (np.uint8, 3), "linear": (np.float32, 3), "depth": (np.float32, 1),

@@ -256,7 +256,7 @@ def _outputs():
     return outputs
 
 
-def _render_once(scene, threads, stats, sample_dtype, names=None):
+def _render_once(scene, threads, stats, sample_dtype, wanted=None):
     t0 = time.perf_counter()
     width, height = scene.image.width, scene.image.height
     variant = variants.variant_for(scene)
@@ -274,11 +274,11 @@ def _render_once(scene, threads, stats, sample_dtype, names=None):
     pool = ThreadPoolExecutor(threads) if threads > 1 else None
     try:
         with workspace.borrowed() as ws:
-            extra = {}   # the outputs beyond colour, when ``names`` asks for some
+            extra = {}   # the outputs beyond colour, when ``wanted`` asks for some
             image, counters, counts, seconds = _render(scene, variant, view, proj, eye,
                                                        view_dir, ortho, ambient, dirlights,
                                                        ptlights, materials, threads, pool, t0,
-                                                       sample_dtype, ws, names, extra)
+                                                       sample_dtype, ws, wanted, extra)
     finally:
         if pool is not None:
             pool.shutdown()
@@ -288,10 +288,10 @@ def _render_once(scene, threads, stats, sample_dtype, names=None):
         stats.counts["fragments"] = int(counts[:, scanline.COUNT_FRAGMENTS].sum())
         stats.counts["pixels shaded"] = int(counts[:, scanline.COUNT_SHADED].sum())
         stats.seconds.update(seconds)
-    if names is None:
+    if wanted is None:
         return image
     extra["color"] = image
-    return {name: extra[name] for name in names}
+    return {name: extra[name] for name in wanted}
 
 
 def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights, ptlights,
