@@ -151,7 +151,7 @@ def test_normals_of_a_sphere_are_unit_and_radial():
     radial /= np.linalg.norm(radial, axis=1, keepdims=True)
     angle = np.degrees(np.arccos(np.clip(np.sum(n[hit] * radial, axis=1), -1, 1)))
     print(f"sphere normals: max angle to the radial {angle.max():.3f} deg")
-    assert angle.max() < 1.0
+    assert angle.max() < 0.1
 
 
 def test_flat_normals_are_the_face_normals():
@@ -360,3 +360,32 @@ def test_cli_writes_every_output(tmp_path):
     assert np.array_equal(images.read_output(tmp_path / "i.png"), out["object_id"] + 1)
     assert np.array_equal(images.read_output(tmp_path / "n.exr"), out["normal"])
     assert np.array_equal(images.read_output(tmp_path / "a.npy"), out["alpha"])
+
+
+def test_normal_and_bump_maps_turn_the_normal_output():
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    path = os.path.join(root, "scenes", "textures_maps.yaml")
+    out = renderer.render(renderer.load_scene(path, ["image.width=320", "image.height=240"]),
+                          outputs=("normal", "object_id"))
+    n, ids = out["normal"], out["object_id"]
+    assert np.allclose(n[ids == 0], [0, 0, 1], atol=1e-6)      # the plain wall
+    for k in (1, 2):                                          # normal- and bump-mapped
+        mapped = n[ids == k]
+        assert np.allclose(np.linalg.norm(mapped, axis=1), 1, atol=1e-6)
+        assert np.mean(mapped[:, 2] < 0.999) > 0.2            # turned by the map
+        assert np.linalg.norm(mapped.mean(axis=0) - [0, 0, 1]) < 0.1
+    # With no light the walls render unlit and no map turns a normal (as in the colour).
+    dark = renderer.render(renderer.load_scene(path, ["lights=[]", "image.width=320",
+                                                      "image.height=240"]),
+                           outputs=("normal", "object_id"))
+    assert np.allclose(dark["normal"][dark["object_id"] >= 0], [0, 0, 1], atol=1e-6)
+
+
+def test_a_colour_only_render_imports_no_output_code():
+    code = ("import sys, renderer; from renderer.scene import scene_from_dict; "
+            "s = scene_from_dict({'image': {'width': 8, 'height': 8}, "
+            "'objects': [{'primitive': {'type': 'sphere'}}]}); renderer.render(s); "
+            "print('renderer.outputs' in sys.modules)")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "False"
