@@ -65,12 +65,14 @@ def output_for(template, name, frame, frames_of_scene):
                           "{frame}") from err
 
 
-def plan(loaded, template, frames):
+def plan(loaded, template, frames, aovs=(), depth_scale=1000.0):
     """The jobs of a run and where each goes: (jobs, videos), where a video is
     (path, fps, [jobs in frame order]) and its jobs have no output of their own.
 
-    ``loaded``: [(name, scene)]. Raises OutputError before anything renders when two
-    images would land on one file, or an output cannot be written."""
+    ``loaded``: [(name, scene)]. ``aovs``: (output name, path template) pairs of outputs
+    beyond colour, their templates with ``{scene}`` and ``{frame}`` as ``-o``'s. Raises
+    OutputError before anything renders when two images would land on one file, or an
+    output cannot be written."""
     from renderer import animation, images
     from renderer.batch import Job
 
@@ -78,6 +80,11 @@ def plan(loaded, template, frames):
     if unknown:
         raise OutputError(f"-o {template}: unknown field {{{sorted(unknown)[0]}}}; "
                           "use {scene} and {frame}")
+    for aov_name, aov_template in aovs:
+        unknown = _fields(aov_template) - {"scene", "frame"}
+        if unknown:
+            raise OutputError(f"--aov {aov_name}={aov_template}: unknown field "
+                              f"{{{sorted(unknown)[0]}}}; use {{scene}} and {{frame}}")
     ext = os.path.splitext(template)[1].lower()
     jobs, videos, seen = [], [], {}
     for name, scene in loaded:
@@ -87,11 +94,19 @@ def plan(loaded, template, frames):
                               f"{animation.frame_numbers(scene).stop} frames")
         size = (scene.image.width, scene.image.height)
         # A GIF of one frame is a still image; an .mp4 is always a video.
+        def extras(f):   # this frame's outputs beyond colour, checked
+            pairs = tuple((aov_name, _aov_path(aov_template, aov_name, name, f))
+                          for aov_name, aov_template in aovs)
+            for aov_name, path in pairs:
+                images.check_output_file(aov_name, path, size)
+            return pairs
+
         if ext == ".mp4" or (ext in VIDEO_EXTENSIONS and len(numbers) > 1):
             path = output_for(template, name, 0, 1)
             _check_video_path(path, size)
             fps = scene.animation.fps if scene.animation is not None else 24
-            own = [Job(name, f, animation.scene_at(scene, f)) for f in numbers]
+            own = [Job(name, f, animation.scene_at(scene, f), None, extras(f), depth_scale)
+                   for f in numbers]
             videos.append((path, fps, own))
             outputs = [(path, own[0])]
             jobs.extend(own)
@@ -100,19 +115,35 @@ def plan(loaded, template, frames):
             for f in numbers:
                 path = output_for(template, name, f, len(numbers))
                 images.check_output_path(path, size)
-                job = Job(name, f, animation.scene_at(scene, f), path)
+                job = Job(name, f, animation.scene_at(scene, f), path, extras(f),
+                          depth_scale)
                 jobs.append(job)
                 outputs.append((path, job))
-        for path, job in outputs:
+        flags = {aov_name: f"--aov {aov_name}={aov_template}"
+                 for aov_name, aov_template in aovs}
+        outputs = [(path, job, f"-o {template}") for path, job in outputs]
+        outputs += [(path, job, flags[aov_name]) for job in jobs[len(jobs) - len(numbers):]
+                    for aov_name, path in job.aovs]
+        for path, job, flag in outputs:
             key = os.path.abspath(path)
             if key in seen:
                 other = seen[key]
                 raise OutputError(
-                    f"-o {template}: {other.name} frame {other.frame} and {job.name} frame "
+                    f"{flag}: {other.name} frame {other.frame} and {job.name} frame "
                     f"{job.frame} would both be written to {path}; put {{scene}} and "
                     "{frame} in it")
             seen[key] = job
     return jobs, videos
+
+
+def _aov_path(template, output, name, frame):
+    """The file of one frame's output ``output`` from its ``--aov`` template."""
+    try:
+        return template.format(scene=name, frame=frame)
+    except (KeyError, IndexError, ValueError) as err:
+        raise OutputError(f"--aov {output}={template}: cannot use this template "
+                          f"({type(err).__name__}: {err}); it may name {{scene}} and "
+                          "{frame}") from err
 
 
 def _check_video_path(path, size):
@@ -178,12 +209,13 @@ def write_video(path, fps, frames):
 
 
 def run(loaded, template, frames=None, workers=None, scheduler=None, threads=None,
-        resume=False, quiet=False):
+        resume=False, quiet=False, aovs=(), depth_scale=1000.0):
     """Render every frame of ``loaded`` ([(name, scene)]) to the outputs ``template``
-    names; returns the exit status (0, or 1 when any image failed)."""
+    names (and the outputs beyond colour ``aovs``, (name, template) pairs); returns the
+    exit status (0, or 1 when any image failed)."""
     from renderer import batch, images
 
-    jobs, videos = plan(loaded, template, frames)
+    jobs, videos = plan(loaded, template, frames, aovs, depth_scale)
     skipped = 0
     if resume:   # what is there and reads back stays; a video is one output
         in_done_video = {id(j) for path, _, own in videos if os.path.exists(path)
@@ -217,6 +249,8 @@ def run(loaded, template, frames=None, workers=None, scheduler=None, threads=Non
                 written += 1
             else:
                 video_frames[(job.name, job.frame)] = result.data
+            for path, data in ([] if result.error else result.extras):
+                images.write_bytes(data, path)
             if bar is not None:
                 done = written + len(failures) + len(video_frames)
                 bar.update(1, f"{done / (time.perf_counter() - start):.1f} images/s")

@@ -133,21 +133,24 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     many = (len(loaded) > 1 or workers or scheduler or frames is not None or resume
             or any(s.animation is not None for _, s in loaded)
             or os.path.splitext(output)[1].lower() == ".mp4"
-            or output.endswith(("/", os.sep)) or os.path.isdir(output))
+            or output.endswith(("/", os.sep)) or os.path.isdir(output)
+            or any("{" in path for _, path in aov))   # --aov templates: {scene}, {frame}
     if many:
         if stats:
             raise click.UsageError("--stats reports one image; render one scene for it")
-        if aov:
-            raise click.UsageError("--aov writes the outputs of one image; render one "
-                                   "scene (and frame) with it")
         sys.exit(batch.run(loaded, output, frames, workers, scheduler, threads, resume,
-                           quiet))
+                           quiet, aov, depth_scale))
     (_, loaded), = loaded
     scene = scenes[0]
     size = (loaded.image.width, loaded.image.height)
     images.check_output_path(output, size)
     for name, path in aov:   # every output checked before anything renders
         images.check_output_file(name, path, size)
+    paths = [os.path.abspath(output)] + [os.path.abspath(path) for _, path in aov]
+    for (name, path), key in zip(aov, paths[1:]):
+        if paths.count(key) > 1:
+            raise click.BadParameter(f"{name}={path}: {path} is written twice",
+                                     param_hint="--aov")
     from renderer import pipeline, precompile, variants
 
     variant = variants.variant_for(loaded)

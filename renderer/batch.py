@@ -34,12 +34,15 @@ from .errors import ScanlineError
 class Job(NamedTuple):
     """One image to render: frame ``frame`` of the scene named ``name``; ``output`` is
     the path its image is written to (its extension chooses the encoding), or None to
-    return the array."""
+    return the array. ``aovs``: (output name, path) pairs of outputs beyond colour
+    (renderer/outputs.py) written beside it, depth PNGs at ``depth_scale``."""
 
     name: str
     frame: int
     scene: object
     output: str | None = None
+    aovs: tuple = ()
+    depth_scale: float = 1000.0
 
 
 class Result(NamedTuple):
@@ -51,6 +54,8 @@ class Result(NamedTuple):
     data: object
     error: str | None
     seconds: float
+    #: The job's ``aovs``, in order: their arrays, or once encoded (path, bytes) pairs.
+    extras: tuple = ()
 
 
 class Rendered(NamedTuple):
@@ -113,28 +118,40 @@ def render_job(job, threads=None, encode=True):
     from . import pipeline
 
     start = time.perf_counter()
+    extras = ()
     try:
-        image = pipeline.render(job.scene, threads=threads)
+        if job.aovs:
+            found = pipeline.render(job.scene, threads=threads,
+                                    outputs=("color",) + tuple(n for n, _ in job.aovs))
+            image = found["color"]
+            extras = tuple(found[name] for name, _ in job.aovs)
+        else:
+            image = pipeline.render(job.scene, threads=threads)
     except ScanlineError as err:
         return Result(job, None, str(err), time.perf_counter() - start)
     except MemoryError:
         return Result(job, None, "out of memory", time.perf_counter() - start)
-    result = Result(job, image, None, time.perf_counter() - start)
+    result = Result(job, image, None, time.perf_counter() - start, extras)
     return encoded(result) if encode else result
 
 
 def encoded(result):
-    """``result`` with its image encoded for its job's output (unchanged without one)."""
+    """``result`` with its image encoded for its job's output (unchanged without one)
+    and its outputs beyond colour as (path, bytes) pairs."""
     from . import images
 
-    if result.error or not result.job.output:
+    job = result.job
+    if result.error or not (job.output or job.aovs):
         return result
     start = time.perf_counter()
     try:
-        data = images.encode_image(result.data, result.job.output)
+        data = images.encode_image(result.data, job.output) if job.output else result.data
+        extras = tuple((path, images.encode_output(name, array, path, job.depth_scale))
+                       for (name, path), array in zip(job.aovs, result.extras))
     except ScanlineError as err:
-        return result._replace(data=None, error=str(err))
-    return result._replace(data=data, seconds=result.seconds + time.perf_counter() - start)
+        return result._replace(data=None, error=str(err), extras=())
+    return result._replace(data=data, extras=extras,
+                           seconds=result.seconds + time.perf_counter() - start)
 
 
 def _same(value):

@@ -389,3 +389,31 @@ def test_a_colour_only_render_imports_no_output_code():
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "False"
+
+
+ANIMATED = SCENE + """
+animation: {frames: 3, orbit: {degrees: 90}}
+"""
+
+
+def test_cli_writes_the_outputs_of_every_frame(tmp_path):
+    from renderer import animation
+
+    (tmp_path / "s.yaml").write_text(ANIMATED)
+    run = _scanline("render", "s.yaml", "-o", "c_{frame}.png", "--aov",
+                    "depth={scene}_{frame:02d}.npy", "--aov", "object_id=id_{frame}.png",
+                    cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    scene = renderer.load_scene(str(tmp_path / "s.yaml"))
+    for f in range(3):
+        out = renderer.render(animation.scene_at(scene, f), outputs=("depth", "object_id"))
+        assert np.array_equal(np.load(tmp_path / f"s_{f:02d}.npy"), out["depth"])
+        assert np.array_equal(images.read_output(tmp_path / f"id_{f}.png"),
+                              out["object_id"] + 1)
+    # Frames that would share a file: refused before anything renders.
+    (tmp_path / "t").mkdir()
+    (tmp_path / "t" / "s.yaml").write_text(ANIMATED)
+    run = _scanline("render", "s.yaml", "-o", "c_{frame}.png", "--aov", "depth=d.npy",
+                    cwd=tmp_path / "t")
+    assert run.returncode == 2 and "--aov depth=d.npy" in run.stderr
+    assert os.listdir(tmp_path / "t") == ["s.yaml"]
