@@ -43,6 +43,8 @@ CAPTIONS = {
     "obj_mesh": "an OBJ file written by the project: polygons, negative indices, groups, "
                 "flat shading",
     "orthographic": "the orthographic projection, lit by the default headlight",
+    "outputs": "a scene for the outputs beyond colour: depth, normals, object ids, alpha "
+               "(`--aov`)",
     "painter": "the painter's algorithm and its classic error on crossing boards",
     "procedural_bump": "a sphere bumped by procedural noise beside a smooth one",
     "procedural_marble": "the `marble` pattern on a torus knot",
