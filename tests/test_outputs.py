@@ -417,3 +417,45 @@ def test_cli_writes_the_outputs_of_every_frame(tmp_path):
                     cwd=tmp_path / "t")
     assert run.returncode == 2 and "--aov depth=d.npy" in run.stderr
     assert os.listdir(tmp_path / "t") == ["s.yaml"]
+
+
+# ------------------------------------------------------------------------ a real model
+
+
+def test_depth_and_mask_sheet_of_the_textured_head(tmp_path):
+    """The textured, normal-mapped head from ../shared/models (skipped where absent):
+    its mask is the colour image's coverage, its depth within the head's extent from the
+    eye, its normals unit and turned by the map; the sheet is written for a look."""
+    from conftest import model
+
+    from renderer import sheets
+
+    head = model("african_head", "african_head.obj")
+    data = {"image": {"width": 256, "height": 256, "background": [0, 0, 0.2]},
+            "camera": {"eye": [0.0, 0.0, 3.2], "target": [0, 0, 0], "fov": 40},
+            "lights": [{"type": "ambient", "color": [0.2, 0.2, 0.2]},
+                       {"type": "directional", "direction": [-1, -1, -1]}],
+            "objects": [{"mesh": str(head), "material": {
+                "shading": "phong", "specular": 0.3,
+                "texture": {"image": str(model("african_head", "african_head_diffuse.tga"))},
+                "normal_map": {"image": str(model("african_head",
+                                                  "african_head_nm_tangent.tga")),
+                               "space": "tangent"}}}]}
+    found = renderer.render(scene_from_dict(data), outputs=outputs.NAMES)
+    path = tmp_path / "head_outputs.png"
+    images.write_image(sheets.sheet(found, ("color", "depth", "normal", "object_id",
+                                            "uv", "alpha")), path)
+    mask = found["object_id"] == 0
+    assert 0.15 < mask.mean() < 0.6, path
+    # The colour image's coverage: the pixels off the mask are the background's, those
+    # on it are not (no texel of the head is that blue).
+    background = np.all(found["color"] == [0, 0, 51], axis=2)
+    assert np.array_equal(~mask, background), path
+    # The head spans [-1, 1] in each axis: depths between 3.2 - 1 and 3.2 + 1.
+    d = found["depth"][mask]
+    assert d.min() > 2.1 and d.max() < 4.3 and np.all(np.isinf(found["depth"][~mask]))
+    n = found["normal"][mask]
+    assert np.allclose(np.linalg.norm(n, axis=1), 1, atol=1e-5)
+    assert np.mean(n[:, 2] > 0) > 0.95          # facing the camera (+z)
+    assert np.all(found["alpha"][mask] == 1) and np.all(found["alpha"][~mask] == 0)
+    assert np.all((found["uv"][mask] >= 0) & (found["uv"][mask] <= 1))
