@@ -60,6 +60,11 @@ BENCHMARK_SCENES = (
     ("marble", HERE / "marble.yaml", "procedural marble filling the frame"),
 )
 
+#: The heavy scene again, with every output beyond colour (renderer/outputs.py), measured
+#: beside its colour-only row (not with --quick): (name, path, outputs).
+OUTPUT_SCENES = (("heavy +outputs", EXAMPLES / "heavy.yaml",
+                  ("color", "linear", "depth", "normal", "object_id", "uv", "alpha")),)
+
 KERNEL_SCENES = (("flat", HERE / "kernels_flat.yaml"),
                  ("every feature", HERE / "kernels_full.yaml"))
 STARTUP_SCENE = EXAMPLES / "shading_modes.yaml"     # 640x480
@@ -137,10 +142,12 @@ def _one_line(err):
     return f"{type(err).__name__}: {text[0] if text else ''}".rstrip(": ")
 
 
-def measure(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True):
+def measure(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True, outputs=()):
     """Measure one scene in this process (see the module's docstring); returns a dict
     that ``json.dumps`` takes. ``status`` is "ok", or "skipped" with ``reason`` when the
-    scene does not load; GL's figures are under ``gl`` (``gl.error`` where GL failed)."""
+    scene does not load; GL's figures are under ``gl`` (``gl.error`` where GL failed).
+    ``outputs``: render these outputs beyond colour too, every frame."""
+    wanted = tuple(outputs) or None
     import tracemalloc
 
     import renderer
@@ -162,12 +169,12 @@ def measure(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True):
 
     with _compile_recorder() as compiles:
         start = time.perf_counter()
-        ours = renderer.render(scene, threads=threads)      # compile or load the kernels
+        ours = renderer.render(scene, threads=threads, outputs=wanted)   # compile or load
         result["first_render_s"] = time.perf_counter() - start
     # Whether Numba compiled (rather than loaded from its cache) anything: compiling
     # raises the process's peak memory (LLVM), so run_scenes measures such a scene again.
     result["compiled"] = None if compiles is None else bool(compiles.buffer)
-    run = warm_frames(scene, frames, threads, first=False)
+    run = warm_frames(scene, frames, threads, first=False, outputs=wanted)
     times, counts, ours, median = run.times, run.counts, run.image, run.median
     result.update(
         times_s=times, median_s=median, min_s=min(times),
@@ -183,7 +190,7 @@ def measure(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True):
     workspace.release()   # so that the scratch arrays are allocated, and seen, again
     tracemalloc.start()
     try:
-        renderer.render(scene, threads=threads)
+        renderer.render(scene, threads=threads, outputs=wanted)
         result["tracemalloc_peak_mb"] = tracemalloc.get_traced_memory()[1] / MB
     finally:
         tracemalloc.stop()
@@ -234,7 +241,7 @@ def _measure_gl(scene, ours, frames, threads, images):
 
 
 def run_worker(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True,
-               cache_dir=None, timeout=3600):
+               cache_dir=None, timeout=3600, outputs=()):
     """:func:`measure` in a fresh process; ``cache_dir``: its NUMBA_CACHE_DIR (an empty
     folder times a cold compile). Returns the dict, with status "failed" and the last
     line the process wrote where it did not finish."""
@@ -249,6 +256,8 @@ def run_worker(path, frames=DEFAULT_FRAMES, threads=None, overrides=(), gl=True,
             command += ["--set", item]
         if not gl:
             command.append("--no-gl")
+        if outputs:
+            command += ["--outputs", ",".join(outputs)]
         env = dict(os.environ)
         if cache_dir is not None:
             env["NUMBA_CACHE_DIR"] = str(cache_dir)
@@ -290,17 +299,20 @@ def gl_status(threads=None):
 
 def run_scenes(scenes, frames, threads, gl, progress=None):
     """Measure each (name, path) in its own process; ``progress(i, n, name, result)`` is
-    called before (result None) and after each. Returns the list of result dicts."""
+    called before (result None) and after each. Returns the list of result dicts. An
+    item (name, path, outputs) renders those outputs too (OUTPUT_SCENES), without GL."""
     results = []
-    for index, (name, path) in enumerate(scenes, 1):
+    for index, (name, path, *rest) in enumerate(scenes, 1):
+        outputs = rest[0] if rest else ()
+        use_gl = gl and not outputs
         if progress:
             progress(index, len(scenes), name, None)
-        result = run_worker(path, frames, threads, gl=gl)
+        result = run_worker(path, frames, threads, gl=use_gl, outputs=outputs)
         if result.get("compiled"):
             # Its kernels were compiled in that process, not loaded: measure it again,
             # with them cached, so that its peak memory is the scene's and not LLVM's.
             first = result["first_render_s"]
-            result = run_worker(path, frames, threads, gl=gl)
+            result = run_worker(path, frames, threads, gl=use_gl, outputs=outputs)
             result["compiled_first_render_s"] = first
         result["name"] = name
         results.append(result)
@@ -459,8 +471,10 @@ def main(argv=None):
     one.add_argument("--set", dest="sets", action="append", default=[])
     one.add_argument("--no-gl", action="store_true")
     one.add_argument("--out", required=True)
+    one.add_argument("--outputs", default="", help="outputs beyond colour, comma-separated")
     args = parser.parse_args(argv)
-    result = measure(args.scene, args.frames, args.threads, args.sets, gl=not args.no_gl)
+    result = measure(args.scene, args.frames, args.threads, args.sets, gl=not args.no_gl,
+                     outputs=[n for n in args.outputs.split(",") if n])
     Path(args.out).write_text(json.dumps(result))
     return 0
 

@@ -12,7 +12,7 @@ import click
 
 
 STAGE_HEADS = (("geometry", "geom"), ("setup", "setup"), ("raster and shade", "raster"),
-               ("output", "output"))
+               ("output", "output"), ("outputs", "aov"))
 
 
 def load_suite():
@@ -98,7 +98,8 @@ Mpx/s: pixels shaded / median; RSS MB: peak resident memory of the scene's own f
 process (ru_maxrss: interpreter, Numba and the cached kernels included; a scene whose
 kernels had to compile is measured again once they are cached); heap MB: tracemalloc peak
 of one warm render (Python and NumPy allocations, the kernels' arrays included);
-geom, setup, raster, output: median ms of each stage (RenderStats); GL ms: llvmpipe's
+geom, setup, raster, output: median ms of each stage (RenderStats); aov: the outputs
+beyond colour ("heavy +outputs": every one, renderer/outputs.py); GL ms: llvmpipe's
 median frame (clear, draw, glFinish; no upload); ours/GL: ms / GL ms; PSNR: ours
 against llvmpipe's image in dB (inf: identical)."""
 
@@ -210,6 +211,9 @@ def bench(scenes, frames, threads, as_json, no_gl, quick, full):
     frames = frames or (suite.QUICK_FRAMES if quick else suite.DEFAULT_FRAMES)
     chosen = ([(Path(p).stem, Path(p)) for p in scenes] if scenes
               else suite.default_scenes(quick=quick))
+    if not scenes and not quick:   # the heavy scene with every output, beside colour only
+        at = next((k + 1 for k, item in enumerate(chosen) if item[0] == "heavy"), 0)
+        chosen[at:at] = [tuple(item) for item in suite.OUTPUT_SCENES]
     cores = suite.default_threads()
     used = threads or cores
 
