@@ -19,9 +19,10 @@ each pixel centre, whatever ``samples`` is, so they never blend across an edge:
    depth test at each pixel centre, the index of the visible triangle.
 3. **the deferred pass** (:func:`deferred_kernel`), compiled, a share of the rows per
    thread: per pixel, the visible triangle's three window-space vertices and their
-   attributes, evaluated at the pixel centre by the raster kernel's plane arithmetic
-   (perspective-correct: every attribute through a q and divided by the q plane, the
-   true surface's value whatever ``perspective_correct`` says). Depth is the eye depth
+   attributes, evaluated at the pixel centre as planes over the screen through its
+   screen-space barycentric weights (perspective-correct: every attribute times q, the
+   plane divided by the q plane: the true surface's value whatever
+   ``perspective_correct`` says). Depth is the eye depth
    -z_eye: for a perspective (or OpenCV) camera w = -z_eye, so depth = 1 / q, q = 1/w
    the screen-linear plane (exact to float64 rounding); for an orthographic one from
    z/w, which is linear in z_eye. The normal: the interpolated vertex normal made unit
@@ -93,12 +94,19 @@ def output_attributes(pos, nrm, uvs, tangents, opos, t_col, o_col, lo, hi, out):
 
 
 @njit(cache=True, forceinline=True)
-def _at(attrs, ia, ib, ic, qa, qb, qc, col, e1x, e1y, e2x, e2y, inv, dx, dy, w):
+def _at(attrs, ia, ib, ic, qa, qb, qc, col, lb, lc, w):
     """Attribute column ``col`` at the pixel centre, perspective-correct: the plane of
-    a q through the three vertices at (dx, dy) from vertex a, times w = 1/q."""
-    va, vb, vc = attrs[ia, col] * qa, attrs[ib, col] * qb, attrs[ic, col] * qc
-    gx, gy = plane_gradient(va, vb, vc, e1x, e1y, e2x, e2y, inv)
-    return (va + gy * dy + gx * dx) * w, gx, gy
+    a q through the three vertices, at the point whose weights of vertices b and c are
+    lb and lc (screen-space barycentrics), times w = 1/q."""
+    va = attrs[ia, col] * qa
+    return (va + (attrs[ib, col] * qb - va) * lb + (attrs[ic, col] * qc - va) * lc) * w
+
+
+@njit(cache=True, forceinline=True)
+def _gradient(attrs, ia, ib, ic, qa, qb, qc, col, e1x, e1y, e2x, e2y, inv):
+    """The screen gradient (d/dx, d/dy) of attribute column ``col`` times q."""
+    return plane_gradient(attrs[ia, col] * qa, attrs[ib, col] * qb, attrs[ic, col] * qc,
+                          e1x, e1y, e2x, e2y, inv)
 
 
 @functools.lru_cache(maxsize=None)
@@ -154,20 +162,21 @@ def deferred_kernel(flags):
                 area2 = e1x * e2y - e2x * e1y
                 inv = 1.0 / area2 if abs(area2) >= MIN_SCREEN_AREA else 0.0
                 dx, dy = i + 0.5 - ax, j + 0.5 - ay
+                # The weights of vertices b and c at the centre: every plane below is
+                # f_a + (f_b - f_a) lb + (f_c - f_a) lc, the raster kernel's planes.
+                lb = (dx * e2y - dy * e2x) * inv
+                lc = (dy * e1x - dx * e1y) * inv
                 qa, qb, qc = screen[ia, 3], screen[ib, 3], screen[ic, 3]
-                qx, qy = plane_gradient(qa, qb, qc, e1x, e1y, e2x, e2y, inv)
-                q = qa + qy * dy + qx * dx
+                q = qa + (qb - qa) * lb + (qc - qa) * lc
                 w = 1.0 / q
                 if persp:
                     depth[j, i] = -w / proj32          # w = proj32 z_eye
                 else:
                     depth[j, i] = (proj23 - zw[j, i]) / proj22
-                u = v = du_x = du_y = dv_x = dv_y = 0.0
+                u = v = 0.0
                 if UV or MAPS:
-                    u, du_x, du_y = _at(attrs, ia, ib, ic, qa, qb, qc, COL_UV, e1x, e1y,
-                                        e2x, e2y, inv, dx, dy, w)
-                    v, dv_x, dv_y = _at(attrs, ia, ib, ic, qa, qb, qc, COL_UV + 1, e1x,
-                                        e1y, e2x, e2y, inv, dx, dy, w)
+                    u = _at(attrs, ia, ib, ic, qa, qb, qc, COL_UV, lb, lc, w)
+                    v = _at(attrs, ia, ib, ic, qa, qb, qc, COL_UV + 1, lb, lc, w)
                 if UV:
                     uv[j, i, 0] = u if has_uv[m] else nan
                     uv[j, i, 1] = v if has_uv[m] else nan
@@ -186,34 +195,29 @@ def deferred_kernel(flags):
                                                     bz_ * cx_ - bx_ * cz_,
                                                     bx_ * cy_ - by_ * cx_)
                 else:
-                    nx, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, COL_NORMAL, e1x, e1y,
-                                   e2x, e2y, inv, dx, dy, w)
-                    ny, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, COL_NORMAL + 1, e1x, e1y,
-                                   e2x, e2y, inv, dx, dy, w)
-                    nz, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, COL_NORMAL + 2, e1x, e1y,
-                                   e2x, e2y, inv, dx, dy, w)
+                    nx = _at(attrs, ia, ib, ic, qa, qb, qc, COL_NORMAL, lb, lc, w)
+                    ny = _at(attrs, ia, ib, ic, qa, qb, qc, COL_NORMAL + 1, lb, lc, w)
+                    nz = _at(attrs, ia, ib, ic, qa, qb, qc, COL_NORMAL + 2, lb, lc, w)
                     nx, ny, nz = shading.normalize3(nx, ny, nz)
                     if MAPS and (mode == PHONG or mode == PHONG_MAP or mode == MATCAP):
                         tx = ty = tz = hand = 0.0
                         if TANGENT:
-                            tx, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, t_col, e1x, e1y,
-                                           e2x, e2y, inv, dx, dy, w)
-                            ty, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, t_col + 1, e1x,
-                                           e1y, e2x, e2y, inv, dx, dy, w)
-                            tz, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, t_col + 2, e1x,
-                                           e1y, e2x, e2y, inv, dx, dy, w)
-                            hand, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, t_col + 3, e1x,
-                                             e1y, e2x, e2y, inv, dx, dy, w)
+                            tx = _at(attrs, ia, ib, ic, qa, qb, qc, t_col, lb, lc, w)
+                            ty = _at(attrs, ia, ib, ic, qa, qb, qc, t_col + 1, lb, lc, w)
+                            tz = _at(attrs, ia, ib, ic, qa, qb, qc, t_col + 2, lb, lc, w)
+                            hand = _at(attrs, ia, ib, ic, qa, qb, qc, t_col + 3, lb, lc, w)
                         ox = oy = oz = 0.0
                         if o_col >= 0:
-                            ox, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, o_col, e1x, e1y,
-                                           e2x, e2y, inv, dx, dy, w)
-                            oy, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, o_col + 1, e1x,
-                                           e1y, e2x, e2y, inv, dx, dy, w)
-                            oz, _, _ = _at(attrs, ia, ib, ic, qa, qb, qc, o_col + 2, e1x,
-                                           e1y, e2x, e2y, inv, dx, dy, w)
+                            ox = _at(attrs, ia, ib, ic, qa, qb, qc, o_col, lb, lc, w)
+                            oy = _at(attrs, ia, ib, ic, qa, qb, qc, o_col + 1, lb, lc, w)
+                            oz = _at(attrs, ia, ib, ic, qa, qb, qc, o_col + 2, lb, lc, w)
                         # d(u)/dx = (dU/dx - u dq/dx) / q, at the pixel scale (the
                         # colour kernel's uv_derivatives, there at the sample scale).
+                        qx, qy = plane_gradient(qa, qb, qc, e1x, e1y, e2x, e2y, inv)
+                        du_x, du_y = _gradient(attrs, ia, ib, ic, qa, qb, qc, COL_UV, e1x,
+                                               e1y, e2x, e2y, inv)
+                        dv_x, dv_y = _gradient(attrs, ia, ib, ic, qa, qb, qc, COL_UV + 1,
+                                               e1x, e1y, e2x, e2y, inv)
                         nx, ny, nz = scanline._mapped_normal(
                             nx, ny, nz, tx, ty, tz, hand, materials[m], u, v,
                             (du_x - u * qx) * w, (dv_x - v * qx) * w,
@@ -249,6 +253,12 @@ def box_mean(colour, s, out, j0, j1):
     """linear rows [j0, j1) of ``out`` (H, W, 3) float32: the mean of each pixel's
     s x s colour samples, as they are (no clamp)."""
     width = out.shape[1]
+    if s == 1:   # a copy, as flat runs (vectorised)
+        flat_in = colour.reshape(-1)
+        flat_out = out.reshape(-1)
+        for k in range(j0 * width * 3, j1 * width * 3):
+            flat_out[k] = flat_in[k]
+        return
     scale = 1.0 / (s * s)
     for j in range(j0, j1):
         for i in range(width):
