@@ -38,6 +38,7 @@ front-most surface's, not a composite of the layers behind it). ``linear`` is th
 mean of the colour samples, before any exposure, tone map, clamp or encoding.
 """
 import functools
+import time
 
 import numpy as np
 from numba import njit
@@ -94,19 +95,17 @@ def output_attributes(pos, nrm, uvs, tangents, opos, t_col, o_col, lo, hi, out):
 
 
 @njit(cache=True, forceinline=True)
-def _at(attrs, ia, ib, ic, qa, qb, qc, col, lb, lc, w):
-    """Attribute column ``col`` at the pixel centre, perspective-correct: the plane of
-    a q through the three vertices, at the point whose weights of vertices b and c are
-    lb and lc (screen-space barycentrics), times w = 1/q."""
-    va = attrs[ia, col] * qa
-    return (va + (attrs[ib, col] * qb - va) * lb + (attrs[ic, col] * qc - va) * lc) * w
+def _value(plane, r, lb, lc, w):
+    """Column ``r`` of a triangle's planes (see the deferred kernel) at the point whose
+    weights of vertices b and c are lb and lc, times w = 1/q: perspective-correct."""
+    return (plane[0, r] + plane[1, r] * lb + plane[2, r] * lc) * w
 
 
 @njit(cache=True, forceinline=True)
-def _gradient(attrs, ia, ib, ic, qa, qb, qc, col, e1x, e1y, e2x, e2y, inv):
-    """The screen gradient (d/dx, d/dy) of attribute column ``col`` times q."""
-    return plane_gradient(attrs[ia, col] * qa, attrs[ib, col] * qb, attrs[ic, col] * qc,
-                          e1x, e1y, e2x, e2y, inv)
+def _gradient(plane, r, e1x, e1y, e2x, e2y, inv):
+    """The screen gradient (d/dx, d/dy) of column ``r`` of a triangle's planes."""
+    fa = plane[0, r]
+    return plane_gradient(fa, fa + plane[1, r], fa + plane[2, r], e1x, e1y, e2x, e2y, inv)
 
 
 @functools.lru_cache(maxsize=None)
@@ -137,6 +136,20 @@ def deferred_kernel(flags):
                  j0, j1, depth, normal, uv, object_id):
         width = ids.shape[1]
         nan = np.float32(np.nan)
+        # The planes of the current triangle, set when the visible triangle changes
+        # (runs of pixels see one): row 0 the value at vertex a, rows 1 and 2 its
+        # differences to b and c; column 0 q, column 1 + c attribute column c times q.
+        # Every plane at a centre is f_a + (f_b - f_a) lb + (f_c - f_a) lc, lb and lc
+        # the weights of b and c there (the raster kernel's planes, in that form).
+        lo = 0 if NORMAL else COL_UV
+        hi = attrs.shape[1] if NORMAL else (COL_UV + 2 if UV else COL_UV)
+        plane = np.zeros((3, 1 + attrs.shape[1]))
+        last = -1
+        m = mode = 0
+        ia = ib = ic = 0
+        ax = ay = e1x = e1y = e2x = e2y = inv = 0.0
+        fnx = fny = fnz = 0.0
+        uv_ok = False
         for j in range(j0, j1):
             for i in range(width):
                 t = ids[j, i]
@@ -151,23 +164,44 @@ def deferred_kernel(flags):
                         uv[j, i, 0] = nan
                         uv[j, i, 1] = nan
                     continue
-                m = tri_mat[t]
+                if t != last:   # -------- a new triangle: its planes
+                    last = t
+                    m = tri_mat[t]
+                    mode = int(materials[m, MAT_MODE])
+                    uv_ok = has_uv[m]
+                    i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
+                    ia, ib, ic = sort_by_y(i0, screen[i0, 1], i1, screen[i1, 1], i2,
+                                           screen[i2, 1])
+                    ax, ay = screen[ia, 0], screen[ia, 1]
+                    e1x, e1y = screen[ib, 0] - ax, screen[ib, 1] - ay
+                    e2x, e2y = screen[ic, 0] - ax, screen[ic, 1] - ay
+                    area2 = e1x * e2y - e2x * e1y
+                    inv = 1.0 / area2 if abs(area2) >= MIN_SCREEN_AREA else 0.0
+                    qa, qb, qc = screen[ia, 3], screen[ib, 3], screen[ic, 3]
+                    plane[0, 0] = qa
+                    plane[1, 0] = qb - qa
+                    plane[2, 0] = qc - qa
+                    for c in range(lo, hi):
+                        va = attrs[ia, c] * qa
+                        plane[0, 1 + c] = va
+                        plane[1, 1 + c] = attrs[ib, c] * qb - va
+                        plane[2, 1 + c] = attrs[ic, c] * qc - va
+                    if NORMAL and mode == FLAT:   # the face normal, as flat shading's
+                        p = COL_POS
+                        bx_ = attrs[i1, p] - attrs[i0, p]
+                        by_ = attrs[i1, p + 1] - attrs[i0, p + 1]
+                        bz_ = attrs[i1, p + 2] - attrs[i0, p + 2]
+                        cx_ = attrs[i2, p] - attrs[i0, p]
+                        cy_ = attrs[i2, p + 1] - attrs[i0, p + 1]
+                        cz_ = attrs[i2, p + 2] - attrs[i0, p + 2]
+                        fnx, fny, fnz = shading.normalize3(by_ * cz_ - bz_ * cy_,
+                                                           bz_ * cx_ - bx_ * cz_,
+                                                           bx_ * cy_ - by_ * cx_)
                 object_id[j, i] = m
-                i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
-                ia, ib, ic = sort_by_y(i0, screen[i0, 1], i1, screen[i1, 1], i2,
-                                       screen[i2, 1])
-                ax, ay = screen[ia, 0], screen[ia, 1]
-                e1x, e1y = screen[ib, 0] - ax, screen[ib, 1] - ay
-                e2x, e2y = screen[ic, 0] - ax, screen[ic, 1] - ay
-                area2 = e1x * e2y - e2x * e1y
-                inv = 1.0 / area2 if abs(area2) >= MIN_SCREEN_AREA else 0.0
                 dx, dy = i + 0.5 - ax, j + 0.5 - ay
-                # The weights of vertices b and c at the centre: every plane below is
-                # f_a + (f_b - f_a) lb + (f_c - f_a) lc, the raster kernel's planes.
                 lb = (dx * e2y - dy * e2x) * inv
                 lc = (dy * e1x - dx * e1y) * inv
-                qa, qb, qc = screen[ia, 3], screen[ib, 3], screen[ic, 3]
-                q = qa + (qb - qa) * lb + (qc - qa) * lc
+                q = plane[0, 0] + plane[1, 0] * lb + plane[2, 0] * lc
                 w = 1.0 / q
                 if persp:
                     depth[j, i] = -w / proj32          # w = proj32 z_eye
@@ -175,49 +209,37 @@ def deferred_kernel(flags):
                     depth[j, i] = (proj23 - zw[j, i]) / proj22
                 u = v = 0.0
                 if UV or MAPS:
-                    u = _at(attrs, ia, ib, ic, qa, qb, qc, COL_UV, lb, lc, w)
-                    v = _at(attrs, ia, ib, ic, qa, qb, qc, COL_UV + 1, lb, lc, w)
+                    u = _value(plane, 1 + COL_UV, lb, lc, w)
+                    v = _value(plane, 2 + COL_UV, lb, lc, w)
                 if UV:
-                    uv[j, i, 0] = u if has_uv[m] else nan
-                    uv[j, i, 1] = v if has_uv[m] else nan
+                    uv[j, i, 0] = u if uv_ok else nan
+                    uv[j, i, 1] = v if uv_ok else nan
                 if not NORMAL:
                     continue
-                mode = int(materials[m, MAT_MODE])
-                if mode == FLAT:   # the face normal, as flat shading takes it
-                    p = COL_POS
-                    bx_ = attrs[i1, p] - attrs[i0, p]
-                    by_ = attrs[i1, p + 1] - attrs[i0, p + 1]
-                    bz_ = attrs[i1, p + 2] - attrs[i0, p + 2]
-                    cx_ = attrs[i2, p] - attrs[i0, p]
-                    cy_ = attrs[i2, p + 1] - attrs[i0, p + 1]
-                    cz_ = attrs[i2, p + 2] - attrs[i0, p + 2]
-                    nx, ny, nz = shading.normalize3(by_ * cz_ - bz_ * cy_,
-                                                    bz_ * cx_ - bx_ * cz_,
-                                                    bx_ * cy_ - by_ * cx_)
+                if mode == FLAT:
+                    nx, ny, nz = fnx, fny, fnz
                 else:
-                    nx = _at(attrs, ia, ib, ic, qa, qb, qc, COL_NORMAL, lb, lc, w)
-                    ny = _at(attrs, ia, ib, ic, qa, qb, qc, COL_NORMAL + 1, lb, lc, w)
-                    nz = _at(attrs, ia, ib, ic, qa, qb, qc, COL_NORMAL + 2, lb, lc, w)
-                    nx, ny, nz = shading.normalize3(nx, ny, nz)
+                    nx, ny, nz = shading.normalize3(
+                        _value(plane, 1 + COL_NORMAL, lb, lc, w),
+                        _value(plane, 2 + COL_NORMAL, lb, lc, w),
+                        _value(plane, 3 + COL_NORMAL, lb, lc, w))
                     if MAPS and (mode == PHONG or mode == PHONG_MAP or mode == MATCAP):
                         tx = ty = tz = hand = 0.0
                         if TANGENT:
-                            tx = _at(attrs, ia, ib, ic, qa, qb, qc, t_col, lb, lc, w)
-                            ty = _at(attrs, ia, ib, ic, qa, qb, qc, t_col + 1, lb, lc, w)
-                            tz = _at(attrs, ia, ib, ic, qa, qb, qc, t_col + 2, lb, lc, w)
-                            hand = _at(attrs, ia, ib, ic, qa, qb, qc, t_col + 3, lb, lc, w)
+                            tx = _value(plane, 1 + t_col, lb, lc, w)
+                            ty = _value(plane, 2 + t_col, lb, lc, w)
+                            tz = _value(plane, 3 + t_col, lb, lc, w)
+                            hand = _value(plane, 4 + t_col, lb, lc, w)
                         ox = oy = oz = 0.0
                         if o_col >= 0:
-                            ox = _at(attrs, ia, ib, ic, qa, qb, qc, o_col, lb, lc, w)
-                            oy = _at(attrs, ia, ib, ic, qa, qb, qc, o_col + 1, lb, lc, w)
-                            oz = _at(attrs, ia, ib, ic, qa, qb, qc, o_col + 2, lb, lc, w)
+                            ox = _value(plane, 1 + o_col, lb, lc, w)
+                            oy = _value(plane, 2 + o_col, lb, lc, w)
+                            oz = _value(plane, 3 + o_col, lb, lc, w)
                         # d(u)/dx = (dU/dx - u dq/dx) / q, at the pixel scale (the
                         # colour kernel's uv_derivatives, there at the sample scale).
-                        qx, qy = plane_gradient(qa, qb, qc, e1x, e1y, e2x, e2y, inv)
-                        du_x, du_y = _gradient(attrs, ia, ib, ic, qa, qb, qc, COL_UV, e1x,
-                                               e1y, e2x, e2y, inv)
-                        dv_x, dv_y = _gradient(attrs, ia, ib, ic, qa, qb, qc, COL_UV + 1,
-                                               e1x, e1y, e2x, e2y, inv)
+                        qx, qy = _gradient(plane, 0, e1x, e1y, e2x, e2y, inv)
+                        du_x, du_y = _gradient(plane, 1 + COL_UV, e1x, e1y, e2x, e2y, inv)
+                        dv_x, dv_y = _gradient(plane, 2 + COL_UV, e1x, e1y, e2x, e2y, inv)
                         nx, ny, nz = scanline._mapped_normal(
                             nx, ny, nz, tx, ty, tz, hand, materials[m], u, v,
                             (du_x - u * qx) * w, (dv_x - v * qx) * w,
@@ -277,8 +299,9 @@ def _rows(pool, threads, height, work):
 
 def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, materials,
             pack, proc, colour, samples, screen, tris, tri_mat, cull, eye, view_dir, ortho,
-            ambient, dirlights, ptlights, zbuffer, pool, threads):
-    """Every output in ``names`` but ``color``: a dict name -> array.
+            ambient, dirlights, ptlights, zbuffer, pool, threads, seconds=None):
+    """Every output in ``names`` but ``color``: a dict name -> array; the time of each
+    part goes into ``seconds`` (a dict) when given.
 
     Called by pipeline._render with the colour render's own arrays: ``clip``, ``codes``,
     ``ndc`` and ``order`` (the drawing order), ``gathered`` (_gather's pos, nrm, uvs,
@@ -288,10 +311,19 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
     width, height = scene.image.width, scene.image.height
     s = samples
     out = {}
+    clock = [time.perf_counter()]
+
+    def lap(name):
+        now = time.perf_counter()
+        if seconds is not None:
+            seconds[f"outputs: {name}"] = seconds.get(f"outputs: {name}", 0.0) + now - clock[0]
+        clock[0] = now
+
     if "linear" in names:
         linear = np.empty((height, width, 3), np.float32)
         _rows(pool, threads, height, lambda j0, j1: box_mean(colour, s, linear, j0, j1))
         out["linear"] = linear
+        lap("linear")
     need_pixels = any(n in names for n in ("depth", "normal", "object_id", "uv"))
     ids = None
     if need_pixels or ("alpha" in names and s == 1):
@@ -299,8 +331,10 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
             flags, width, height, clip, codes, ndc, order, gathered, opos, materials,
             cull, eye, view_dir, ortho, ambient, dirlights, ptlights, zbuffer, pool,
             threads)
+        lap("geometry")
         zw, ids = visibility.draw(pscreen, ptris, width, height, zbuffer=zbuffer,
                                   pool=pool, threads=threads)
+        lap("visibility")
     if need_pixels:
         depth = np.empty((height, width), np.float32)
         object_id = np.empty((height, width), np.int32)
@@ -321,6 +355,7 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
                             ("object_id", object_id), ("uv", uv)):
             if name in names:
                 out[name] = array
+        lap("deferred")
     if "alpha" in names:
         opacity = np.array([float(getattr(obj.material, "opacity", 1.0))
                             for obj in scene.objects], np.float64)
@@ -334,6 +369,7 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
         _rows(pool, threads, height,
               lambda j0, j1: coverage(sample_ids, sample_mat, opacity, s, alpha, j0, j1))
         out["alpha"] = alpha
+        lap("alpha")
     return out
 
 

@@ -401,11 +401,13 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         # Outputs beyond colour, from the arrays of this render (renderer/outputs.py);
         # a render that asks for none never gets here, so compiles none of it.
         out = _outputs()
+        parts = {}
         extra.update(out.compute(
             names, scene, variants.output_flags(variant, names), proj, clip, codes, ndc,
             order, (pos, nrm, uvs, tans, vert_mat, faces, face_mat), opos, materials, pack,
             proc, colour, s, screen, tris, tri_mat, geometry.CULL_MODES[scene.render.cull],
             eye, view_dir, ortho, ambient, dirlights, ptlights, variant.zbuffer, pool,
-            threads))
+            threads, parts))
         seconds["outputs"] = time.perf_counter() - t4
+        seconds.update(parts)
     return image, counters, counts, seconds
