@@ -459,3 +459,40 @@ def test_depth_and_mask_sheet_of_the_textured_head(tmp_path):
     assert np.mean(n[:, 2] > 0) > 0.95          # facing the camera (+z)
     assert np.all(found["alpha"][mask] == 1) and np.all(found["alpha"][~mask] == 0)
     assert np.all((found["uv"][mask] >= 0) & (found["uv"][mask] <= 1))
+
+
+def test_clipped_triangles_keep_their_ids_depths_and_normals():
+    # The camera inside an inside-out box (every wall crosses the guard band or near
+    # plane) looking at a cube that crosses the near plane: the triangles made by
+    # clipping carry the outputs' attributes too.
+    objects = [{"primitive": {"type": "cube", "size": 6}, "inside_out": True,
+                "material": {"shading": "unlit", "diffuse": [0, 0, 1]}},
+               {"primitive": {"type": "cube", "size": 1.0},
+                "material": {"shading": "unlit", "diffuse": [1, 0, 0]},
+                "transform": {"translate": [0.6, 0, 1.5], "rotate": [10, 30, 0]}}]
+    camera = {"eye": [0, 0, 2.2], "target": [0, 0, -1], "fov": 70, "near": 0.5}
+    scene = _scene(objects, camera=camera, width=120, height=90)
+    out = renderer.render(scene, outputs=("color", "object_id", "depth", "normal"))
+    red = np.all(out["color"] == [255, 0, 0], axis=2)
+    blue = np.all(out["color"] == [0, 0, 255], axis=2)
+    assert red.sum() > 100 and np.array_equal(red, out["object_id"] == 1)
+    assert np.array_equal(blue, out["object_id"] == 0) and np.all(red | blue)
+    assert out["depth"].min() >= 0.5 * (1 - 1e-6)
+    assert np.allclose(np.linalg.norm(out["normal"], axis=2), 1, atol=1e-6)
+    # Inside the box, seen from within: its walls' normals point inward, toward the
+    # camera, at every pixel (the surface point from the depth along the pixel's ray).
+    _, view = _eye(scene, [0, 0, 0])
+    points = np.asarray(camera["eye"]) + (_rays(scene) @ view[:3, :3]) * out["depth"][..., None]
+    toward = np.sum(out["normal"] * (np.asarray(camera["eye"]) - points), axis=2)
+    assert np.all(toward[out["object_id"] == 0] > 0)
+    assert np.all(toward[out["object_id"] == 1] > 0)    # the cube's faces seen from outside
+
+
+@pytest.mark.parametrize("visibility", ["zbuffer", "painter"])
+def test_threads_give_the_same_outputs(visibility):
+    objects, _ = _coloured_objects()
+    scene = _scene(objects, visibility=visibility, samples=2)
+    one = renderer.render(scene, threads=1, outputs=outputs.NAMES)
+    two = renderer.render(scene, threads=2, outputs=outputs.NAMES)
+    for name in outputs.NAMES:
+        assert np.array_equal(one[name], two[name], equal_nan=True), name
