@@ -299,9 +299,11 @@ def _rows(pool, threads, height, work):
 
 def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, materials,
             pack, proc, colour, samples, screen, tris, tri_mat, cull, eye, view_dir, ortho,
-            ambient, dirlights, ptlights, zbuffer, pool, threads, seconds=None):
+            ambient, dirlights, ptlights, zbuffer, pool, threads, seconds=None, empty=None):
     """Every output in ``names`` but ``color``: a dict name -> array; the time of each
-    part goes into ``seconds`` (a dict) when given.
+    part goes into ``seconds`` (a dict) when given. ``empty(name, shape, dtype)`` gives
+    the scratch arrays (a Workspace's: renderer/workspace.py); the returned arrays are
+    always new.
 
     Called by pipeline._render with the colour render's own arrays: ``clip``, ``codes``,
     ``ndc`` and ``order`` (the drawing order), ``gathered`` (_gather's pos, nrm, uvs,
@@ -311,6 +313,12 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
     width, height = scene.image.width, scene.image.height
     s = samples
     out = {}
+    if empty is None:
+        empty = geometry._fresh
+
+    def scratch(prefix):   # names of their own, apart from the colour render's
+        return lambda name, shape, dtype=np.float64: empty(f"{prefix} {name}", shape, dtype)
+
     clock = [time.perf_counter()]
 
     def lap(name):
@@ -330,10 +338,10 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
         pscreen, ptris, ptri_mat, pattrs = _pixel_geometry(
             flags, width, height, clip, codes, ndc, order, gathered, opos, materials,
             cull, eye, view_dir, ortho, ambient, dirlights, ptlights, zbuffer, pool,
-            threads)
+            threads, scratch("outputs"))
         lap("geometry")
         zw, ids = visibility.draw(pscreen, ptris, width, height, zbuffer=zbuffer,
-                                  pool=pool, threads=threads)
+                                  pool=pool, threads=threads, empty=scratch("outputs"))
         lap("visibility")
     if need_pixels:
         depth = np.empty((height, width), np.float32)
@@ -363,7 +371,8 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
             sample_ids, sample_mat = ids, ptri_mat
         else:   # the colour render's own triangles at the sample grid
             _, sample_ids = visibility.draw(screen, tris, width * s, height * s,
-                                            zbuffer=zbuffer, pool=pool, threads=threads)
+                                            zbuffer=zbuffer, pool=pool, threads=threads,
+                                            empty=scratch("outputs samples"))
             sample_mat = tri_mat
         alpha = np.empty((height, width), np.float32)
         _rows(pool, threads, height,
@@ -382,23 +391,24 @@ def _extra_columns(flags):
 
 def _pixel_geometry(flags, width, height, clip, codes, ndc, order, gathered, opos,
                     materials, cull, eye, view_dir, ortho, ambient, dirlights, ptlights,
-                    zbuffer, pool, threads):
+                    zbuffer, pool, threads, empty):
     """The colour render's triangles again, with the outputs' attributes, at the pixel
     grid: (screen (N, 4), tris (T, 3), tri_mat (T,), attrs (N, A))."""
     pos, nrm, uvs, tans, _, faces, face_mat = gathered
     nv = pos.shape[0]
     t_col, o_col = _extra_columns(flags)
     size = BASE_COLUMNS + (4 if t_col >= 0 else 0) + (3 if o_col >= 0 else 0)
-    attrs = np.empty((nv, size))
+    attrs = empty("attrs", (nv, size))
     geometry.run_chunks(pool, threads, nv, lambda lo, hi: output_attributes(
         pos, nrm, uvs, tans, opos, t_col, o_col, lo, hi, attrs))
     tris, _, tri_mat, new_clip, new_attrs, _ = geometry.cull_and_clip(
         clip, attrs, faces, face_mat, order, pos, materials, cull, eye, view_dir, ortho,
-        ambient, dirlights, ptlights, False, pool, threads, codes, ndc, False, zbuffer)
+        ambient, dirlights, ptlights, False, pool, threads, codes, ndc, False, zbuffer,
+        empty)
     if new_clip.shape[0]:
         clip = np.concatenate([clip, new_clip])
         attrs = np.concatenate([attrs, new_attrs])
-    screen = np.empty((clip.shape[0], 4))
+    screen = empty("screen", (clip.shape[0], 4))
     unused = np.empty((clip.shape[0], 0))
     geometry.run_chunks(pool, threads, clip.shape[0], lambda lo, hi: geometry.screen_vertices(
         clip, unused, width, height, False, lo, hi, screen, unused))
