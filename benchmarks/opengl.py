@@ -701,11 +701,7 @@ class GLRenderer:
 
         # The same input as renderer.pipeline.render.
         cam = scene.camera
-        view = transforms.look_at(cam.eye, cam.target, cam.up)
-        proj = transforms.projection_matrix(cam, width / height)
-        eye = np.asarray(cam.eye, dtype=np.float64)
-        view_dir = eye - np.asarray(cam.target, dtype=np.float64)
-        view_dir = view_dir / np.linalg.norm(view_dir)
+        view, proj, eye, view_dir = transforms.camera_matrices(cam, width, height)
         view_rot = np.ascontiguousarray(view[:3, :3])
         ortho = cam.projection == "orthographic"
         perspective_correct = bool(scene.render.perspective_correct)

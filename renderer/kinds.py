@@ -17,8 +17,13 @@ Each block below belongs to one part of the renderer; keep additions in their ow
 
 # --- scene: camera, lights, render settings -----------------------------------------
 
-#: ``camera.projection``.
-PROJECTIONS = ("perspective", "orthographic")
+#: ``camera.projection``: gluPerspective, glOrtho, or a pinhole camera as OpenCV gives it
+#: (K, R, t).
+PROJECTIONS = ("perspective", "orthographic", "opencv")
+#: ``image.color_space``: how texels are read and pixels written (linear: as version 1).
+COLOR_SPACES = ("linear", "srgb")
+#: ``image.tonemap``: clamp (version 1) or Reinhard's c / (1 + c) per channel.
+TONEMAPS = ("clamp", "reinhard")
 #: ``lights[].type``.
 LIGHT_TYPES = ("ambient", "directional", "point")
 #: ``render.visibility``.

@@ -250,11 +250,7 @@ def _render_once(scene, threads, stats, sample_dtype):
     width, height = scene.image.width, scene.image.height
     variant = variants.variant_for(scene)
     cam = scene.camera
-    view = transforms.look_at(cam.eye, cam.target, cam.up)
-    proj = transforms.projection_matrix(cam, width / height)
-    eye = np.asarray(cam.eye, dtype=np.float64)
-    view_dir = transforms.unit(np.asarray(cam.eye, dtype=np.float64)
-                               - np.asarray(cam.target, dtype=np.float64))
+    view, proj, eye, view_dir = transforms.camera_matrices(cam, width, height)
     ortho = cam.projection == "orthographic"
     ambient, dirlights, ptlights = shading.light_tables(scene.lights)
     materials = _material_table(scene)

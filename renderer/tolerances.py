@@ -28,6 +28,10 @@ EXACT_GEOMETRY_RTOL = 1e-9
 #: ``camera.up`` is rejected when the sine of its angle to the view direction is below
 #: this: gluLookAt's basis (a normalised cross product) is meaningless there.
 MIN_UP_SINE = 1e-9
+#: An opencv camera's ``R`` is a rotation when every entry of R R^T - I is within this
+#: and det R within it of +1: loose enough for a matrix printed with six decimals
+#: (each entry off by 5e-7), tight enough that the view is not visibly sheared.
+ROTATION_TOLERANCE = 1e-5
 #: A face whose UV determinant |s1 t2 - s2 t1| is at most this fraction of |(s1, t1)|
 #: |(s2, t2)| (the sine of the angle between its UV edges) is degenerate in UV space
 #: and contributes nothing to the tangents.

@@ -175,7 +175,7 @@ def variant_for(scene):
     modes = [SHADING_MODES[mode] for mode, _ in effective_modes(scene)]
     per_pixel = [mode in PER_PIXEL for mode in modes]
     has_point = any(light.type == "point" for light in scene.lights)
-    perspective = scene.camera.projection == "perspective"
+    perspective = scene.camera.projection != "orthographic"   # perspective or opencv
     specular = any(obj.material.specular.max() > 0
                    for obj, mode in zip(scene.objects, modes) if mode == PHONG)
     textured = specmap = normal = bump = tangent = lod = False

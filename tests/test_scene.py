@@ -529,7 +529,7 @@ def test_unknown_key_without_suggestion(tmp_path):
     ("camera: {fov: .nan}", "camera.fov: must be finite, got nan"),
     ("camera: {fov: 0}", "camera.fov: must be between 0 and 180, got 0"),
     ("camera: {fov: 180}", "camera.fov: must be between 0 and 180, got 180"),
-    ("camera: {projection: fisheye}", "camera.projection: must be one of perspective, orthographic, got 'fisheye'"),
+    ("camera: {projection: fisheye}", "camera.projection: must be one of perspective, orthographic, opencv, got 'fisheye'"),
     ("camera: {height: 0}", "camera.height: must be > 0, got 0"),
     ("camera: {near: 0}", "camera.near: must be > 0, got 0"),
     ("camera: {near: 5, far: 5}", "camera.far: must be greater than near (5), got 5"),

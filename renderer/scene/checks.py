@@ -153,6 +153,23 @@ def _vector(value, where, size=3):
     return vector
 
 
+def _matrix(value, where, rows=3, cols=3):
+    """A ``rows`` x ``cols`` matrix of finite numbers, a list of rows, as a float64 array."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    shape = f"a list of {rows} rows of {cols} numbers"
+    if not isinstance(value, (list, tuple)) or len(value) != rows:
+        raise _Invalid(where, f"expected {shape}, got {_show(value)}")
+    for i, row in enumerate(value):
+        if not isinstance(row, (list, tuple)) or len(row) != cols or not all(map(_is_number, row)):
+            raise _Invalid(_item(where, i), f"expected a row of {cols} numbers, got "
+                                            f"{_show(row)}{_exponent_hint(row)}")
+    matrix = np.array([[_float(x) for x in row] for row in value], dtype=np.float64)
+    if not np.all(np.isfinite(matrix)):
+        raise _Invalid(where, f"must be finite, got {_show(value)}")
+    return matrix
+
+
 def _as_is(value, where):
     """For keys checked by their node's own function."""
     return value

@@ -14,8 +14,18 @@ def describe(scene: Scene) -> list[str]:
     """Human-readable summary lines of a validated scene (for ``scanline validate``)."""
     image, camera, render = scene.image, scene.camera, scene.render
     lines = [f"image: {image.width} x {image.height}"]
+    if image.maps_colour:
+        lines.append(f"colour: {image.color_space}, exposure {image.exposure:g} stops, "
+                     f"tone map {image.tonemap}"
+                     + (" (colour textures decoded from sRGB, pixels encoded to sRGB)"
+                        if image.color_space == "srgb" else ""))
     if camera.projection == "perspective":
         lines.append(f"camera: perspective, fov {camera.fov:g} degrees")
+    elif camera.projection == "opencv":
+        (fx, skew, cx), (_, fy, cy) = camera.K[0], camera.K[1]
+        eye = ", ".join(_compact(round(float(c), 6) + 0.0) for c in camera.eye)
+        lines.append(f"camera: opencv, fx {fx:g}, fy {fy:g}, cx {cx:g}, cy {cy:g}, skew "
+                     f"{skew:g}, eye at [{eye}] (-R^T t)")
     else:
         lines.append(f"camera: orthographic, height {camera.height:g}")
     counts = [(kind, sum(light.type == kind for light in scene.lights)) for kind in LIGHT_TYPES]

@@ -31,17 +31,35 @@ def _vec(*values):
 
 @dataclass
 class ImageSpec:
-    """The output image: size in pixels, background as linear RGB."""
+    """The output image: size in pixels, background as linear RGB; ``color_space``
+    (linear: texels and pixels as version 1; srgb: colour textures decoded, pixels
+    encoded), ``exposure`` in stops and ``tonemap`` (clamp or reinhard)."""
 
     width: int = 640
     height: int = 480
     background: np.ndarray = _vec(0.0, 0.0, 0.0)
+    color_space: str = "linear"
+    exposure: float = 0.0
+    tonemap: str = "clamp"
+
+    @property
+    def maps_colour(self):
+        """Whether the output stage does more than version 1's clamp and round."""
+        return (self.color_space != "linear" or self.tonemap != "clamp"
+                or self.exposure != 0.0)
 
 
 @dataclass
 class Camera:
     """gluLookAt from ``eye`` toward ``target``; gluPerspective (``fov``, degrees,
-    vertical) or glOrtho (``height`` world units spanned vertically)."""
+    vertical) or glOrtho (``height`` world units spanned vertically); or ``projection:
+    opencv``, a pinhole camera given by ``K`` (3, 3) in pixels, ``R`` (3, 3) and ``t`` (3,)
+    with x_cam = R x_world + t in OpenCV's camera axes (x right, y down, z forward).
+
+    For an opencv camera the loader fills ``eye`` (-R^T t), ``target`` (eye + R^T
+    (0, 0, 1)) and ``up`` (-R^T (0, 1, 0)) as derived values for code that reads a
+    look-at camera; the renderer builds its matrices from K, R and t
+    (``renderer.transforms.camera_matrices``). K, R and t are None otherwise."""
 
     projection: str = "perspective"
     eye: np.ndarray = _vec(0.0, 0.0, 5.0)
@@ -51,6 +69,9 @@ class Camera:
     height: float = 2.0
     near: float = 0.1
     far: float = 100.0
+    K: np.ndarray | None = None
+    R: np.ndarray | None = None
+    t: np.ndarray | None = None
 
 
 @dataclass

@@ -18,15 +18,15 @@ import types
 import numpy as np
 
 from ..kinds import (
-    CULL_MODES, LIGHT_TYPES, NORMAL_MAP_SPACES, PARAM_KINDS, PER_PIXEL_SHADING, PROJECTIONS,
-    SHADING_MODES, TEXTURE_FILTERS, TEXTURE_WRAPS, VISIBILITY_MODES,
+    COLOR_SPACES, CULL_MODES, LIGHT_TYPES, NORMAL_MAP_SPACES, PARAM_KINDS, PER_PIXEL_SHADING,
+    PROJECTIONS, SHADING_MODES, TEXTURE_FILTERS, TEXTURE_WRAPS, TONEMAPS, VISIBILITY_MODES,
 )
 from ..errors import SceneError
-from ..tolerances import MIN_UP_SINE
+from ..tolerances import MIN_UP_SINE, ROTATION_TOLERANCE
 from .checks import (
     _article, _as_is, _attenuation, _boolean, _broadcast, _choice, _color, _compact,
     _direction, _existing_file, _fields, _integer, _Invalid, _item, _join, _known_keys,
-    _label, _number, _range_text, _scale, _show, _specular, _vector, _warn,
+    _label, _matrix, _number, _range_text, _scale, _show, _specular, _vector, _warn,
 )
 from .files import _image_file, _load_meshes, _meshes_module, _procedural_module
 from .model import (
@@ -58,6 +58,10 @@ def _scene(data, source, base_dir, mesh_cache=None):
     if "animation" in data:
         scene.animation = _animation(data["animation"], "animation", data, source, base_dir,
                                      mesh_cache)
+        if scene.animation.degrees and camera.projection == "opencv":
+            raise _Invalid("animation.orbit", "turns the eye about camera.target, and an "
+                           "opencv camera has none; give camera eye and target (projection "
+                           "perspective), or key camera.t to move it")
     return scene
 
 
@@ -150,10 +154,17 @@ def keyed_data(anim, f, also=None):
 # the loader accepts, from the same tables). Tables that need the scene's folder (or
 # its materials) are functions of them.
 
+#: The largest ``image.exposure`` magnitude, in stops: 2^64 times the brightest colour
+#: (1e6) stays far inside float64, and no scene needs more.
+MAX_EXPOSURE = 64
+
 _IMAGE_KEYS = {
     "width": lambda v, w: _integer(v, w, 1, MAX_IMAGE_SIZE),
     "height": lambda v, w: _integer(v, w, 1, MAX_IMAGE_SIZE),
     "background": _color,
+    "color_space": lambda v, w: _choice(v, w, COLOR_SPACES),
+    "exposure": lambda v, w: _number(v, w, -MAX_EXPOSURE, MAX_EXPOSURE),
+    "tonemap": lambda v, w: _choice(v, w, TONEMAPS),
 }
 
 
@@ -170,14 +181,25 @@ _CAMERA_KEYS = {
     "height": lambda v, w: _number(v, w, low=0, exclusive=True),
     "near": lambda v, w: _number(v, w, low=0, exclusive=True),
     "far": _number,
+    "K": _matrix,
+    "R": _matrix,
+    "t": _vector,
 }
+#: The keys of a look-at camera (perspective, orthographic) and of an opencv camera: a
+#: camera takes one kind.
+_LOOK_AT_KEYS = ("eye", "target", "up", "fov", "height")
+_OPENCV_KEYS = ("K", "R", "t")
 
 
 def _camera(node, path):
-    camera = Camera(**_fields(node, path, _CAMERA_KEYS))
+    fields = _fields(node, path, _CAMERA_KEYS)
+    _check_camera_kind(node, path, fields.get("projection", "perspective"))
+    camera = Camera(**fields)
     if camera.far <= camera.near:
         near, far = node.get("near", camera.near), node.get("far", camera.far)
         raise _Invalid(_join(path, "far"), f"must be greater than near ({_show(near)}), got {_show(far)}")
+    if camera.projection == "opencv":
+        return _opencv_camera(camera, node, path)
     view = camera.target - camera.eye
     if not np.any(view):
         raise _Invalid(_join(path, "target"), f"must differ from eye, got {_show(camera.target)}")
@@ -191,6 +213,54 @@ def _camera(node, path):
             f"got {_show(camera.up)}",
         )
     return camera
+
+
+def _check_camera_kind(node, path, projection):
+    """A camera is placed by eye, target and up (perspective, orthographic) or by K, R
+    and t (opencv), never by a mix: a look-at key beside an opencv one is an error
+    naming both."""
+    given = [key for key in _OPENCV_KEYS if key in node]
+    if projection != "opencv":
+        if given:
+            raise _Invalid(_join(path, given[0]), f"only used with projection opencv, got "
+                           f"projection {projection}; add projection: opencv")
+        return
+    look_at = [key for key in _LOOK_AT_KEYS if key in node]
+    if look_at:
+        with_key = "camera.K" if "K" in node else "projection opencv"
+        raise _Invalid(_join(path, look_at[0]), f"cannot be given with {with_key}: an opencv "
+                       "camera is placed by R and t and its view is K's")
+    if "K" not in node:
+        raise _Invalid(_join(path, "K"), "required key is missing; projection opencv needs "
+                       "K, [[fx, s, cx], [0, fy, cy], [0, 0, 1]] in pixels")
+
+
+def _opencv_camera(camera, node, path):
+    """Check K and R of an opencv camera (R defaults to the identity, t to zero) and
+    fill eye, target and up as derived values (see ``Camera``)."""
+    K = camera.K
+    where = _join(path, "K")
+    for i, j, value in ((1, 0, 0.0), (2, 0, 0.0), (2, 1, 0.0), (2, 2, 1.0)):
+        if K[i, j] != value:
+            raise _Invalid(_item(_item(where, i), j), f"must be {_compact(value)} (K is "
+                           f"[[fx, s, cx], [0, fy, cy], [0, 0, 1]]), got {_show(node['K'][i][j])}")
+    for i, name in ((0, "fx"), (1, "fy")):
+        if not K[i, i] > 0:
+            raise _Invalid(_item(_item(where, i), i), f"{name} must be > 0, got "
+                           f"{_show(node['K'][i][i])}")
+    R = np.identity(3) if camera.R is None else camera.R
+    where = _join(path, "R")
+    off = float(np.max(np.abs(R @ R.T - np.identity(3))))
+    if not off <= ROTATION_TOLERANCE:
+        raise _Invalid(where, f"must be a rotation (orthonormal rows): R R^T differs from the "
+                       f"identity by {off:.3g}, got {_show(node['R'])}")
+    det = float(np.linalg.det(R))
+    if not abs(det - 1.0) <= ROTATION_TOLERANCE:
+        raise _Invalid(where, f"must be a rotation, got a reflection (det {det:.6g}): "
+                       "negate a row of R to keep its axes right-handed")
+    t = np.zeros(3) if camera.t is None else camera.t
+    eye = -(R.T @ t)
+    return dataclasses.replace(camera, R=R, t=t, eye=eye, target=eye + R[2], up=-R[1])
 
 
 def _headlight(camera):
