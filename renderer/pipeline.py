@@ -154,8 +154,9 @@ def _material_table(scene):
     return table
 
 
-def _load(spec, wrap=None):
-    return textures.load_texture(spec.image, spec.filter, wrap or spec.wrap, spec.scale)
+def _load(spec, wrap=None, srgb=False):
+    return textures.load_texture(spec.image, spec.filter, wrap or spec.wrap, spec.scale,
+                                 srgb=srgb)
 
 
 def _texture_pack(scene, table, view_rot, ambient, dirlights):
@@ -168,14 +169,18 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
     TexturePack and the (P, procedural.PARAMS_SIZE) float64 procedural table.
     """
     found, rows = [], []
+    # Colour textures (texture, matcap) of an srgb scene are decoded to linear; the
+    # other maps are data.
+    srgb = scene.image.color_space == "srgb"
 
-    def put(row, column, spec, wrap=None):
+    def put(row, column, spec, wrap=None, colour=False):
         """Map ``column`` of material ``row`` (and its kind column) refers to ``spec``."""
         if variants.is_procedural(spec):
             rows.append(procedural.pack(spec.name, spec.params))
             kind, index = kinds.TEX_PROCEDURAL, len(rows) - 1
         else:
-            found.append(spec if isinstance(spec, textures.Texture) else _load(spec, wrap))
+            found.append(spec if isinstance(spec, textures.Texture)
+                         else _load(spec, wrap, srgb and colour))
             kind, index = kinds.TEX_IMAGE, len(found) - 1
         row[shading.MAT_MAP_KIND[column]] = kind
         row[column] = index
@@ -187,7 +192,7 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
         nmat = transforms.normal_matrix(model) * (-1.0 if obj.inside_out else 1.0)
         row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = nmat.ravel()
         if getattr(m, "texture", None) is not None:
-            put(row, shading.MAT_TEXTURE, m.texture)
+            put(row, shading.MAT_TEXTURE, m.texture, colour=True)
         if getattr(m, "specular_map", None) is not None:
             put(row, shading.MAT_SPECULAR_MAP, m.specular_map)
         normal_map = getattr(m, "normal_map", None)
@@ -208,7 +213,7 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
             put(row, shading.MAT_LIGHT_MAP_S,
                 textures.make_texture(s, "bilinear", "clamp", name="phong map S"))
         elif mode == shading.MATCAP:
-            put(row, shading.MAT_LIGHT_MAP, m.matcap, wrap="clamp")
+            put(row, shading.MAT_LIGHT_MAP, m.matcap, wrap="clamp", colour=True)
     table_rows = (np.array(rows, dtype=np.float64) if rows
                   else np.zeros((0, procedural.PARAMS_SIZE)))
     return textures.pack(found), table_rows
@@ -358,9 +363,16 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
                    eye, view_dir, ortho, view_rot, ambient, dirlights, ptlights,
                    *pack.arrays, proc, counts[k])
 
+    if variant.maps_colour:   # version 2's colour pipeline (raster/resolve.py)
+        mapped = resolve.mapped_kernel(variant.srgb, variant.reinhard)
+        exposure_scale = 2.0 ** scene.image.exposure
+
     def output(k):
         rows = np.linspace(0, height, workers + 1).astype(np.int64)
-        resolve.resolve_rows(colour, s, image, rows[k], rows[k + 1])
+        if variant.maps_colour:
+            mapped(colour, s, exposure_scale, image, rows[k], rows[k + 1])
+        else:
+            resolve.resolve_rows(colour, s, image, rows[k], rows[k + 1])
 
     if pool is None or workers == 1:
         draw(0)

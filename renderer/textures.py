@@ -3,7 +3,7 @@
 Texture space is SCENE_FORMAT.md's (OpenGL's): u runs left to right, v bottom to top,
 v = 0 is the image's last row, and texel (i, j) of a W x H level has its centre at
 ((i + 0.5) / W, (j + 0.5) / H). Texel values are the file's 8-bit values / 255 (16-bit
-grey / 65535), with no sRGB decoding; alpha is dropped.
+grey / 65535), with no sRGB decoding unless asked (below); alpha is dropped.
 
 Texel selection follows the OpenGL 4.6 core specification, section 8.14.2 ("Coordinate
 Wrapping and Texel Selection"), and level-of-detail selection section 8.14.1:
@@ -20,6 +20,12 @@ Wrapping and Texel Selection"), and level-of-detail selection section 8.14.1:
 Wrap modes are GL_REPEAT, GL_CLAMP_TO_EDGE and GL_MIRRORED_REPEAT, applied to integer
 texel indices. Coordinates are worked in float64 and never reduced "mod 1" before the
 floor: u = 1e6 + f selects exactly the texels and weights that f does.
+
+With ``image.color_space: srgb`` a colour texture (``texture``, ``matcap``) is decoded
+from sRGB to linear (:func:`srgb_to_linear`) right after reading, before any filtering:
+its mipmaps are built from linear texels. Normal, bump and specular maps are data and
+are never decoded; an alpha channel, where there is one, is never decoded. The cache
+keeps the two decodings of one file apart.
 
 Textures travel to the kernels as one :class:`TexturePack` of four flat arrays (see
 :func:`pack`), which every compiled function takes explicitly, in this order:
@@ -202,6 +208,19 @@ def load_image(path):
     return np.ascontiguousarray(rgb[::-1])
 
 
+def srgb_to_linear(texels):
+    """sRGB-encoded texel values in [0, 1] decoded to linear light (IEC 61966-2-1):
+    c / 12.92 for c <= 0.04045, else ((c + 0.055) / 1.055)^2.4; computed in float64 and
+    returned as float32 of the same shape. Only the first three channels are decoded;
+    a fourth (alpha) is kept as it is."""
+    texels = np.asarray(texels)
+    c = texels[..., :3].astype(np.float64)
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    out = texels.astype(np.float32, copy=True)
+    out[..., :3] = linear
+    return np.ascontiguousarray(out)
+
+
 # --------------------------------------------------------------------------- mipmaps
 
 
@@ -339,8 +358,10 @@ def make_texture(image, filter="trilinear", wrap="repeat", scale=(1.0, 1.0), nam
                    name=str(name))
 
 
-# Decoded images and pyramids, keyed by (resolved path, mtime_ns, size, need_mips). An
-# entry's arrays are read-only, so textures sharing them cannot alter one another.
+# Decoded images and pyramids, keyed by (resolved path, mtime_ns, size, need_mips,
+# srgb): an sRGB-decoded file is an entry of its own, never shared with its data
+# reading. An entry's arrays are read-only, so textures sharing them cannot alter one
+# another.
 _CACHE = {}
 _CACHE_LOCK = threading.Lock()
 
@@ -368,22 +389,12 @@ def receive(shipped):
         _SHIPPED.update(shipped)
 
 
-def _cached_levels(path, need_mips):
-    """The levels of the image at ``path``: level 0 alone, or the pyramid, decoded once
-    per (resolved path, modification time, size)."""
-    name = os.fspath(path)
+def _source_key(name):
+    """(cache key prefix, shipped level 0 or None) of image ``name``: a shipped copy is
+    keyed by itself, a file by (resolved path, modification time, size)."""
     shipped = _SHIPPED.get(name)
     if shipped is not None:
-        key = ("shipped", name, id(shipped), bool(need_mips))
-        with _CACHE_LOCK:
-            hit = _CACHE.get(key)
-        if hit is None:
-            hit = tuple(build_mipmaps(shipped)) if need_mips else (shipped,)
-            for level in hit:
-                level.setflags(write=False)
-            with _CACHE_LOCK:
-                _CACHE[key] = hit
-        return hit
+        return ("shipped", name, id(shipped)), shipped
     try:
         resolved = str(pathlib.Path(name).resolve())
         info = os.stat(resolved)
@@ -391,22 +402,38 @@ def _cached_levels(path, need_mips):
         raise TextureError(name, "no such file") from exc
     except OSError as exc:
         raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
-    stamp = (info.st_mtime_ns, info.st_size)
-    key = (resolved,) + stamp + (bool(need_mips),)
+    return (resolved, info.st_mtime_ns, info.st_size), None
+
+
+def _cached_levels(path, need_mips, srgb=False):
+    """The levels of the image at ``path``: level 0 alone, or the pyramid, decoded once
+    per (resolved path, modification time, size, srgb); with ``srgb`` level 0 is the
+    data reading's (itself cached) decoded to linear, and the pyramid is built from it."""
+    name = os.fspath(path)
+    prefix, shipped = _source_key(name)
+    key = prefix + (bool(need_mips), bool(srgb))
     with _CACHE_LOCK:
         hit = _CACHE.get(key)
-        other = _CACHE.get((resolved,) + stamp + (not need_mips,))
+        other = _CACHE.get(prefix + (not need_mips, bool(srgb)))
     if hit is not None:
         return hit
-    # The other flavour of the same file saves the decode: its level 0 is this one's.
-    level0 = other[0] if other is not None else load_image(name)
+    # The other flavour of the same reading saves the decode: its level 0 is this one's.
+    if other is not None:
+        level0 = other[0]
+    elif srgb:
+        level0 = srgb_to_linear(_cached_levels(name, False)[0])
+    elif shipped is not None:
+        level0 = shipped
+    else:
+        level0 = load_image(name)
     levels = tuple(build_mipmaps(level0)) if need_mips else (level0,)
     for level in levels:
         level.setflags(write=False)
     with _CACHE_LOCK:
-        # Entries for older versions of this file are dead: drop them.
-        for old in [k for k in _CACHE if k[0] == resolved and k[1:3] != stamp]:
-            del _CACHE[old]
+        if shipped is None:
+            # Entries for older versions of this file are dead: drop them.
+            for old in [k for k in _CACHE if k[0] == prefix[0] and k[1:3] != prefix[1:3]]:
+                del _CACHE[old]
         _CACHE[key] = levels
     return levels
 
@@ -418,8 +445,9 @@ def preload(path):
     _cached_levels(path, False)
 
 
-def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1)):
-    """Load an image file as a :class:`Texture`.
+def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1), srgb=False):
+    """Load an image file as a :class:`Texture`; ``srgb``: a colour texture of an srgb
+    scene, its texels decoded from sRGB to linear before filtering and mipmapping.
 
     Parameters
     ----------
@@ -433,7 +461,7 @@ def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1)):
         image four times across the UV square).
 
     The decoded image (and its pyramid) is cached in-process by (resolved path,
-    modification time, size, whether mipmaps are needed): a scene that uses one image
+    modification time, size, whether mipmaps are needed, srgb): a scene that uses one image
     twice decodes it once. The level arrays are shared and read-only.
 
     Raises
@@ -446,7 +474,7 @@ def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1)):
     filt = _mode(filter, FILTER_MODES, "filter", name)
     wrap_mode = _mode(wrap, WRAP_MODES, "wrap", name)
     scale = _scale(scale, name)
-    levels = _cached_levels(name, filt == FILTER_TRILINEAR)
+    levels = _cached_levels(name, filt == FILTER_TRILINEAR, srgb)
     return Texture(levels=list(levels), wrap=wrap_mode, filter=filt, scale=scale, name=name)
 
 

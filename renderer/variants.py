@@ -70,6 +70,21 @@ class Variant(NamedTuple):
     procedural: bool = False   # some map is a procedural texture (object-space position)
     image_maps: bool = False   # some map is an image (texture coordinates)
     has_const: bool = True     # some triangles have one colour, flat or unlit (geometry)
+    # The output stage's (renderer/raster/resolve.py; no other kernel reads them):
+    srgb: bool = False         # pixels encoded to sRGB (image.color_space: srgb)
+    reinhard: bool = False     # tone map c / (1 + c) (image.tonemap: reinhard)
+    exposed: bool = False      # colour scaled by 2^exposure (image.exposure != 0)
+
+    @property
+    def maps_colour(self):
+        """Whether the output stage does more than version 1's clamp and round."""
+        return self.srgb or self.reinhard or self.exposed
+
+    def raster(self):
+        """This variant with the output stage's flags cleared: what the raster kernel is
+        compiled and cached for, so that a change of colour space, tone map or exposure
+        never compiles the raster kernel again."""
+        return self._replace(srgb=False, reinhard=False, exposed=False)
 
     @property
     def need_uv(self):
@@ -133,6 +148,11 @@ class Variant(NamedTuple):
         lines.append("perspective-correct interpolation" if self.perspective_correct
                      else "affine interpolation")
         lines.append("z-buffer" if self.zbuffer else "painter's algorithm (sorted, no z-buffer)")
+        if self.maps_colour:
+            steps = [name for name, on in (("exposure", self.exposed),
+                                           ("Reinhard tone map", self.reinhard),
+                                           ("sRGB encoding", self.srgb)) if on]
+            lines.append("resolve in linear light, then " + ", ".join(steps))
         return lines
 
 
@@ -215,4 +235,7 @@ def variant_for(scene):
         procedural=procedural,
         image_maps=images,
         has_const=FLAT in modes or UNLIT in modes,
+        srgb=scene.image.color_space == "srgb",
+        reinhard=scene.image.tonemap == "reinhard",
+        exposed=scene.image.exposure != 0.0,
     )

@@ -619,8 +619,11 @@ def raster_kernel(variant):
     keys its on-disk cache on the kernel's name, which names the variant, so each
     variant compiles once per machine (renderer/variants.py names the flags). The stages
     are module functions inlined into it; they get the flags they need as the Variant
-    itself, constant once inlined.
+    itself, constant once inlined. The output stage's flags are not the raster
+    kernel's: variants differing only in them share one kernel (``Variant.raster``).
     """
+    if variant != variant.raster():
+        return raster_kernel(variant.raster())
     V = variant
     R = span_rows(variant.layout())
     HAS_VCOLOR = variant.has_vcolor
