@@ -388,18 +388,19 @@ class MaterialMaps(NamedTuple):
     uniforms: dict
 
 
-def _image_map(spec, filter=None, wrap=None, levels=None):
+def _image_map(spec, filter=None, wrap=None, levels=None, srgb=False):
     """A Map of a scene TextureSpec: our decoded texels and, for trilinear, our
     box-filtered pyramid (renderer.textures.load_texture), so both renderers filter the
-    same texels; ``filter``/``wrap`` override the spec's, ``levels`` limits the levels."""
+    same texels; ``filter``/``wrap`` override the spec's, ``levels`` limits the levels;
+    ``srgb``: a colour texture of an srgb scene, decoded to linear before mipmapping."""
     if variants.is_procedural(spec):
         raise NotImplementedError("procedural textures are not drawn by the GL reference "
                                   f"({spec.name})")
     filter = filter or spec.filter
     wrap = wrap or spec.wrap
-    loaded = textures.load_texture(spec.image, filter, wrap, spec.scale).levels
+    loaded = textures.load_texture(spec.image, filter, wrap, spec.scale, srgb=srgb).levels
     loaded = list(loaded[:levels] if levels else loaded)
-    return Map(loaded, filter, wrap, (str(spec.image), filter, wrap, len(loaded)))
+    return Map(loaded, filter, wrap, (str(spec.image), filter, wrap, len(loaded), srgb))
 
 
 def material_maps(scene, materials, view_rot, ambient, dirlights):
@@ -412,13 +413,14 @@ def material_maps(scene, materials, view_rot, ambient, dirlights):
     own filter is not used by our renderer either).
     """
     out = []
+    srgb = scene.image.color_space == "srgb"    # colour textures and matcaps decoded
     for index, (obj, row) in enumerate(zip(scene.objects, materials)):
         m = obj.material
         mode = int(row[shading.MAT_MODE])
         maps, uniforms = {}, {}
         texture = spec_map = normal_map = bump_map = light_s = 0
         if m.texture is not None:
-            maps["u_texture"] = _image_map(m.texture)
+            maps["u_texture"] = _image_map(m.texture, srgb=srgb)
             uniforms["u_texture_scale"] = f4(m.texture.scale)
             texture = 1
         if m.specular_map is not None:
@@ -447,7 +449,7 @@ def material_maps(scene, materials, view_rot, ambient, dirlights):
             maps["u_light_s"] = Map([s], "bilinear", "clamp", ("phong map S", index))
             light_s = 1
         elif mode == shading.MATCAP:
-            maps["u_light_d"] = _image_map(m.matcap, "bilinear", "clamp", levels=1)
+            maps["u_light_d"] = _image_map(m.matcap, "bilinear", "clamp", levels=1, srgb=srgb)
         if mode in (shading.PHONG_MAP, shading.MATCAP):
             uniforms["u_view_rot"] = f4(view_rot.T)
         out.append(MaterialMaps(maps, (texture, spec_map, normal_map, bump_map, light_s),
@@ -509,13 +511,27 @@ def _unit(x):
         return np.where(n > 0.0, x / np.where(n > 0.0, n, 1.0), 0.0)
 
 
-def resolve(samples, s):
+def resolve(samples, s, image=None):
     """(s*H, s*W, 3) float32 samples -> (H, W, 3) uint8: clamp each sample to [0, 1] (NaN
-    as 0), box filter in float64, floor(255 c + 0.5) (SCENE_FORMAT.md, "Shading")."""
-    c = np.nan_to_num(samples.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
-    c = np.clip(c, 0.0, 1.0)
-    h, w = c.shape[0] // s, c.shape[1] // s
-    c = c.reshape(h, s, w, s, 3).sum(axis=(1, 3)) * (1.0 / (s * s))
+    as 0), box filter in float64, floor(255 c + 0.5) (SCENE_FORMAT.md, "Shading").
+
+    With an ``image`` (ImageSpec) whose colour settings are not version 1's, the contract's
+    "Colour" instead, written out here apart from our kernels: the mean of the samples
+    (NaN and negatives as 0), times 2^exposure, tone mapped, clamped, sRGB-encoded by
+    the formula, floor(255 c' + 0.5)."""
+    h, w = samples.shape[0] // s, samples.shape[1] // s
+    if image is None or not image.maps_colour:
+        c = np.nan_to_num(samples.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
+        c = np.clip(c, 0.0, 1.0)
+        c = c.reshape(h, s, w, s, 3).sum(axis=(1, 3)) * (1.0 / (s * s))
+        return np.floor(255.0 * c + 0.5).astype(np.uint8)
+    c = np.nan_to_num(samples.astype(np.float64), nan=0.0, posinf=1e300, neginf=0.0)
+    c = np.maximum(c, 0.0).reshape(h, s, w, s, 3).mean(axis=(1, 3)) * 2.0 ** image.exposure
+    if image.tonemap == "reinhard":
+        c = c / (1.0 + c)
+    c = np.minimum(c, 1.0)
+    if image.color_space == "srgb":
+        c = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
     return np.floor(255.0 * c + 0.5).astype(np.uint8)
 
 
@@ -837,7 +853,7 @@ class GLRenderer:
             for obj in reversed(owned):
                 obj.release()
         samples = np.frombuffer(data, np.float32).reshape(bh, bw, 4)[:, :, :3]
-        return resolve(samples, s)
+        return resolve(samples, s, scene.image)
 
     def close(self):
         for prog in self._programs.values():

@@ -1,6 +1,9 @@
 # Every kind of light at once: an ambient term, a directional light and two coloured
 # point lights, one with distance attenuation, on Phong-shaded objects over a floor.
-image: {width: 640, height: 480, background: [0, 0, 0]}
+# The bright blue point light sums to several times white near the torus: Reinhard's
+# tone map (after half a stop of exposure) keeps that pool of light and the torus's
+# shading, which clamping turned into flat white.
+image: {width: 640, height: 480, background: [0, 0, 0], tonemap: reinhard, exposure: 0.5}
 camera: {eye: [0, 3, 7], target: [0, 0.5, 0], fov: 45}
 lights:
   - {type: ambient, color: [0.05, 0.05, 0.07]}

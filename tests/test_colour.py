@@ -276,3 +276,28 @@ def test_bad_colour_keys(image, expected):
         scene_from_dict({"image": image, "objects": [{"primitive": {"type": "cube"}}]},
                         source="c.yaml")
     assert str(info.value).startswith("c.yaml: " + expected)
+
+
+@pytest.mark.parametrize("name", ["color_srgb", "mixed_lights"])
+def test_example_scenes_agree_with_opengl(gl, name, tmp_path):
+    """The example scenes of the colour pipeline against OpenGL (llvmpipe), whose float
+    framebuffer goes through the contract's formulas written out in numpy
+    (renderer.benchmarks.opengl.resolve), its textures decoded as ours."""
+    from conftest import SCENES, assert_agrees_with_gl
+    import renderer
+
+    scene = renderer.load_scene(SCENES / f"{name}.yaml")
+    assert scene.image.maps_colour
+    assert_agrees_with_gl(renderer.render(scene), gl.render(scene), name, tmp_path)
+
+
+def test_the_gl_reference_resolve_is_the_contract():
+    from renderer.benchmarks.opengl import resolve as gl_resolve
+    from renderer.scene import ImageSpec
+
+    samples = np.random.default_rng(2).uniform(0, 4, (8, 8, 3)).astype(np.float32)
+    for image in (ImageSpec(color_space="srgb"), ImageSpec(tonemap="reinhard", exposure=-1),
+                  ImageSpec(color_space="srgb", tonemap="reinhard", exposure=0.5)):
+        ours = resolve.resolve_mapped(samples, 2, image.color_space == "srgb",
+                                      image.tonemap == "reinhard", image.exposure)
+        assert np.abs(ours.astype(int) - gl_resolve(samples, 2, image)).max() <= 1

@@ -38,8 +38,11 @@ CAPTIONS = {
     "accuracy_textured_plane": "an unlit checkerboard to the horizon, measured against "
                                "its exact image by `scanline accuracy`",
     "heavy": "the benchmark: 1920x1080, a 104,000-triangle torus knot, Phong, two lights",
-    "mixed_lights": "ambient, directional and two coloured point lights, one attenuated",
+    "color_srgb": "sRGB output and sRGB colour textures, a bright sun tone mapped (Reinhard)",
+    "mixed_lights": "ambient, directional and two coloured point lights, one attenuated; "
+                    "Reinhard's tone map keeps the brightest light from clipping",
     "near_clip": "the camera inside an inside-out torus, a cube crossing the near plane",
+    "opencv_camera": "a calibrated OpenCV camera (K, R, t), its principal point off centre",
     "obj_mesh": "an OBJ file written by the project: polygons, negative indices, groups, "
                 "flat shading",
     "orthographic": "the orthographic projection, lit by the default headlight",
