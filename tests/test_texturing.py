@@ -56,11 +56,11 @@ def test_flat_normal_map_leaves_the_image_unchanged(tmp_path, monkeypatch):
     Image.fromarray(np.full((4, 4, 3), 128, np.uint8)).save(tmp_path / "flat.png")
     real_load = pipeline._load
 
-    def exact(spec, wrap=None):
+    def exact(spec, wrap=None, srgb=False):
         if spec.image.name == "flat.png":
             return textures.make_texture(np.full((4, 4, 3), [0.5, 0.5, 1.0], np.float32),
                                          spec.filter, spec.wrap, spec.scale)
-        return real_load(spec, wrap)
+        return real_load(spec, wrap, srgb)
 
     monkeypatch.setattr(pipeline, "_load", exact)
     plain = renderer.render(lit_scene(tmp_path, {}))
