@@ -301,3 +301,23 @@ def test_the_gl_reference_resolve_is_the_contract():
         ours = resolve.resolve_mapped(samples, 2, image.color_space == "srgb",
                                       image.tonemap == "reinhard", image.exposure)
         assert np.abs(ours.astype(int) - gl_resolve(samples, 2, image)).max() <= 1
+
+
+def test_shipped_images_are_decoded_on_arrival(tmp_path):
+    """A worker gets a file's data reading (textures.ship) and decodes sRGB itself."""
+    path = tmp_path / "grey.png"
+    Image.fromarray(np.full((4, 4, 3), 60, np.uint8)).save(path)
+    textures.clear_cache()
+    shipped = textures.ship([path])
+    path.unlink()
+    textures.clear_cache()
+    textures.receive(shipped)
+    try:
+        decoded = textures.load_texture(path, "trilinear", srgb=True)
+        data = textures.load_texture(path, "bilinear")
+        assert np.all(data.levels[0] == np.float32(60 / 255))
+        assert np.allclose(decoded.levels[0], decode(60 / 255), rtol=1e-6)
+        assert np.allclose(decoded.levels[-1], decode(60 / 255), rtol=1e-6)
+    finally:
+        textures._SHIPPED.pop(str(path), None)
+        textures.clear_cache()
