@@ -496,3 +496,43 @@ def test_threads_give_the_same_outputs(visibility):
     two = renderer.render(scene, threads=2, outputs=outputs.NAMES)
     for name in outputs.NAMES:
         assert np.array_equal(one[name], two[name], equal_nan=True), name
+
+
+def test_depth_of_an_opencv_camera_is_its_z():
+    # A pinhole camera as OpenCV gives it (skew included), turned a little: the depth of a
+    # tilted plane at each pixel centre (u, v) = (i, j) is the z of the ray K^-1 (u, v, 1)
+    # where it meets the plane, in camera space.
+    K = np.array([[90.0, 4.0, 47.0], [0.0, 85.0, 36.5], [0.0, 0.0, 1.0]])
+    a = math.radians(10)
+    R = np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
+    t = np.array([0.2, -0.1, 4.0])
+    camera = {"projection": "opencv", "K": K.tolist(), "R": R.tolist(), "t": t.tolist()}
+    scene = _scene([{"primitive": {"type": "plane", "size": 4, "subdivisions": 2},
+                     "material": {"shading": "unlit"},
+                     "transform": {"rotate": [-70, 15, 0]}}], camera=camera)
+    out = renderer.render(scene, outputs=("depth", "object_id"))
+    model = transforms.model_matrix([0, 0, 0], [-70, 15, 0], 1.0)
+    n_c = R @ (transforms.normal_matrix(model) @ [0.0, 1.0, 0.0])
+    p_c = R @ model[:3, 3] + t
+    j, i = np.mgrid[0:H, 0:W]
+    rays = np.stack([i, j, np.ones_like(i)], axis=-1).astype(float) @ np.linalg.inv(K).T
+    expect = (n_c @ p_c) / (rays @ n_c)
+    hit = out["object_id"] == 0
+    assert hit.mean() > 0.3
+    rel = np.abs(out["depth"][hit] - expect[hit]) / expect[hit]
+    print(f"opencv camera depth: max relative error {rel.max():.3g}")
+    assert rel.max() < 2 * 2.0 ** -24
+
+
+def test_linear_is_before_exposure_tone_map_and_encoding():
+    objects, _ = _coloured_objects()
+    plain = _scene(objects, samples=2)
+    graded = scene_from_dict({
+        "image": {"width": W, "height": H, "exposure": 1.0, "tonemap": "reinhard",
+                  "color_space": "srgb"},
+        "camera": {"eye": [0, 1.0, 4], "target": [0, 0, 0], "fov": 50},
+        "objects": objects, "render": {"samples": 2}})
+    a = renderer.render(plain, outputs=("color", "linear"))
+    b = renderer.render(graded, outputs=("color", "linear"))
+    assert np.array_equal(a["linear"], b["linear"])
+    assert not np.array_equal(a["color"], b["color"])
