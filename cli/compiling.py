@@ -118,10 +118,14 @@ class CompileWatch:
 def split_stages(seconds, start, intervals):
     """The stage times of a RenderStats (``seconds``, in the order the stages ran from
     ``start``, back to back) with the compile time inside each taken out, and the
-    compile time first, as a new dict."""
+    compile time first, as a new dict. A part of a stage ("outputs: depth", timed
+    inside "outputs") is kept as it was: where in its stage it ran is not known."""
     out = {"compile": sum(end - begin for begin, end in intervals)}
     at = start
     for name, length in seconds.items():
+        if ": " in name:
+            out[name] = length
+            continue
         lo, hi = at, at + length
         inside = sum(max(0.0, min(hi, end) - max(lo, begin)) for begin, end in intervals)
         out[name] = max(0.0, length - inside)

@@ -17,8 +17,13 @@ Each block below belongs to one part of the renderer; keep additions in their ow
 
 # --- scene: camera, lights, render settings -----------------------------------------
 
-#: ``camera.projection``.
-PROJECTIONS = ("perspective", "orthographic")
+#: ``camera.projection``: gluPerspective, glOrtho, or a pinhole camera as OpenCV gives it
+#: (K, R, t).
+PROJECTIONS = ("perspective", "orthographic", "opencv")
+#: ``image.color_space``: how texels are read and pixels written (linear: as version 1).
+COLOR_SPACES = ("linear", "srgb")
+#: ``image.tonemap``: clamp (version 1) or Reinhard's c / (1 + c) per channel.
+TONEMAPS = ("clamp", "reinhard")
 #: ``lights[].type``.
 LIGHT_TYPES = ("ambient", "directional", "point")
 #: ``render.visibility``.
@@ -77,3 +82,8 @@ TEX_NONE = 0
 TEX_IMAGE = 1
 TEX_PROCEDURAL = 2
 TEXTURE_KINDS = {"none": TEX_NONE, "image": TEX_IMAGE, "procedural": TEX_PROCEDURAL}
+
+# --- outputs: renderer.render(scene, outputs=...), scanline render --aov -------------
+
+#: The outputs a render can return (SCENE_FORMAT.md, "Outputs"), in the contract's order.
+OUTPUT_NAMES = ("color", "linear", "depth", "normal", "object_id", "uv", "alpha")

@@ -154,8 +154,9 @@ def _material_table(scene):
     return table
 
 
-def _load(spec, wrap=None):
-    return textures.load_texture(spec.image, spec.filter, wrap or spec.wrap, spec.scale)
+def _load(spec, wrap=None, srgb=False):
+    return textures.load_texture(spec.image, spec.filter, wrap or spec.wrap, spec.scale,
+                                 srgb=srgb)
 
 
 def _texture_pack(scene, table, view_rot, ambient, dirlights):
@@ -168,14 +169,18 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
     TexturePack and the (P, procedural.PARAMS_SIZE) float64 procedural table.
     """
     found, rows = [], []
+    # Colour textures (texture, matcap) of an srgb scene are decoded to linear; the
+    # other maps are data.
+    srgb = scene.image.color_space == "srgb"
 
-    def put(row, column, spec, wrap=None):
+    def put(row, column, spec, wrap=None, colour=False):
         """Map ``column`` of material ``row`` (and its kind column) refers to ``spec``."""
         if variants.is_procedural(spec):
             rows.append(procedural.pack(spec.name, spec.params))
             kind, index = kinds.TEX_PROCEDURAL, len(rows) - 1
         else:
-            found.append(spec if isinstance(spec, textures.Texture) else _load(spec, wrap))
+            found.append(spec if isinstance(spec, textures.Texture)
+                         else _load(spec, wrap, srgb and colour))
             kind, index = kinds.TEX_IMAGE, len(found) - 1
         row[shading.MAT_MAP_KIND[column]] = kind
         row[column] = index
@@ -187,7 +192,7 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
         nmat = transforms.normal_matrix(model) * (-1.0 if obj.inside_out else 1.0)
         row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = nmat.ravel()
         if getattr(m, "texture", None) is not None:
-            put(row, shading.MAT_TEXTURE, m.texture)
+            put(row, shading.MAT_TEXTURE, m.texture, colour=True)
         if getattr(m, "specular_map", None) is not None:
             put(row, shading.MAT_SPECULAR_MAP, m.specular_map)
         normal_map = getattr(m, "normal_map", None)
@@ -208,7 +213,7 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
             put(row, shading.MAT_LIGHT_MAP_S,
                 textures.make_texture(s, "bilinear", "clamp", name="phong map S"))
         elif mode == shading.MATCAP:
-            put(row, shading.MAT_LIGHT_MAP, m.matcap, wrap="clamp")
+            put(row, shading.MAT_LIGHT_MAP, m.matcap, wrap="clamp", colour=True)
     table_rows = (np.array(rows, dtype=np.float64) if rows
                   else np.zeros((0, procedural.PARAMS_SIZE)))
     return textures.pack(found), table_rows
@@ -229,32 +234,39 @@ BANDS_PER_CALL = 4
 SAMPLE_DTYPE = np.float32
 
 
-def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE):
-    """Render a Scene to an (H, W, 3) uint8 array (row 0 at the top).
+def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE, outputs=None):
+    """Render a Scene to an (H, W, 3) uint8 array (row 0 at the top); with ``outputs``
+    (names from renderer.outputs.NAMES), a dict name -> array of those outputs instead.
 
     threads      : number of threads (default: the cores this process may use)
     stats        : a RenderStats to fill, or None
     sample_dtype : the colour sample buffer's type; np.float64 keeps every sample in
                    double precision (the stability suite compares the two)
+    outputs      : None (the image), or names such as ("color", "depth"): the outputs
+                   beyond colour are computed by renderer/outputs.py, only when asked
 
     A cached kernel that cannot be read (a corrupt or truncated file) is dropped and
     compiled again (kernel_cache.recovering). Ctrl-C stops the raster threads within a
     few bands (see _render).
     """
+    names = None if outputs is None else _outputs().check_names(outputs)
     return kernel_cache.recovering(
-        lambda: _render_once(scene, threads, stats, np.dtype(sample_dtype)))
+        lambda: _render_once(scene, threads, stats, np.dtype(sample_dtype), names))
 
 
-def _render_once(scene, threads, stats, sample_dtype):
+def _outputs():
+    """renderer.outputs, imported when a render asks for outputs beyond colour."""
+    from . import outputs
+
+    return outputs
+
+
+def _render_once(scene, threads, stats, sample_dtype, wanted=None):
     t0 = time.perf_counter()
     width, height = scene.image.width, scene.image.height
     variant = variants.variant_for(scene)
     cam = scene.camera
-    view = transforms.look_at(cam.eye, cam.target, cam.up)
-    proj = transforms.projection_matrix(cam, width / height)
-    eye = np.asarray(cam.eye, dtype=np.float64)
-    view_dir = transforms.unit(np.asarray(cam.eye, dtype=np.float64)
-                               - np.asarray(cam.target, dtype=np.float64))
+    view, proj, eye, view_dir = transforms.camera_matrices(cam, width, height)
     ortho = cam.projection == "orthographic"
     ambient, dirlights, ptlights = shading.light_tables(scene.lights)
     materials = _material_table(scene)
@@ -263,10 +275,11 @@ def _render_once(scene, threads, stats, sample_dtype):
     pool = ThreadPoolExecutor(threads) if threads > 1 else None
     try:
         with workspace.borrowed() as ws:
+            extra = {}   # the outputs beyond colour, when ``wanted`` asks for some
             image, counters, counts, seconds = _render(scene, variant, view, proj, eye,
                                                        view_dir, ortho, ambient, dirlights,
                                                        ptlights, materials, threads, pool, t0,
-                                                       sample_dtype, ws)
+                                                       sample_dtype, ws, wanted, extra)
     finally:
         if pool is not None:
             pool.shutdown()
@@ -276,13 +289,17 @@ def _render_once(scene, threads, stats, sample_dtype):
         stats.counts["fragments"] = int(counts[:, scanline.COUNT_FRAGMENTS].sum())
         stats.counts["pixels shaded"] = int(counts[:, scanline.COUNT_SHADED].sum())
         stats.seconds.update(seconds)
-    return image
+    if wanted is None:
+        return image
+    extra["color"] = image
+    return {name: extra[name] for name in wanted}
 
 
 def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights, ptlights,
-            materials, threads, pool, t0, sample_dtype, ws):
+            materials, threads, pool, t0, sample_dtype, ws, names=None, extra=None):
     """The stages of render: (image, geometry counters, raster counts, seconds). The
-    scratch arrays come from workspace ``ws``; the image is a new array."""
+    scratch arrays come from workspace ``ws``; the image is a new array. The outputs in
+    ``names`` other than color go into the dict ``extra`` (renderer/outputs.py)."""
     s = scene.render.samples
     width, height = scene.image.width, scene.image.height
     bw, bh = width * s, height * s
@@ -362,9 +379,16 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
                    eye, view_dir, ortho, view_rot, ambient, dirlights, ptlights,
                    *pack.arrays, proc, counts[k])
 
+    if variant.maps_colour:   # version 2's colour pipeline (raster/resolve.py)
+        mapped = resolve.mapped_kernel(variant.srgb, variant.reinhard)
+        exposure_scale = 2.0 ** scene.image.exposure
+
     def output(k):
         rows = np.linspace(0, height, workers + 1).astype(np.int64)
-        resolve.resolve_rows(colour, s, image, rows[k], rows[k + 1])
+        if variant.maps_colour:
+            mapped(colour, s, exposure_scale, image, rows[k], rows[k + 1])
+        else:
+            resolve.resolve_rows(colour, s, image, rows[k], rows[k + 1])
 
     if pool is None or workers == 1:
         draw(0)
@@ -381,4 +405,17 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     t4 = time.perf_counter()
     seconds = {"geometry": t1 - t0, "setup": t2 - t1, "raster and shade": t3 - t2,
                "output": t4 - t3}
+    if names and set(names) - {"color"}:
+        # Outputs beyond colour, from the arrays of this render (renderer/outputs.py);
+        # a render that asks for none never gets here, so compiles none of it.
+        out = _outputs()
+        parts = {}
+        extra.update(out.compute(
+            names, scene, variants.output_flags(variant, names), proj, clip, codes, ndc,
+            order, (pos, nrm, uvs, tans, vert_mat, faces, face_mat), opos, materials, pack,
+            proc, colour, s, screen, tris, tri_mat, geometry.CULL_MODES[scene.render.cull],
+            eye, view_dir, ortho, ambient, dirlights, ptlights, variant.zbuffer, pool,
+            threads, parts, ws.empty))
+        seconds["outputs"] = time.perf_counter() - t4
+        seconds.update(parts)
     return image, counters, counts, seconds
