@@ -155,7 +155,8 @@ def _material_table(scene):
 
 
 def _load(spec, wrap=None):
-    return textures.load_texture(spec.image, spec.filter, wrap or spec.wrap, spec.scale)
+    return textures.load_texture(spec.image, spec.filter, wrap or spec.wrap, spec.scale,
+                                 alpha=getattr(spec, "alpha", False))
 
 
 def _texture_pack(scene, table, view_rot, ambient, dirlights):
@@ -188,6 +189,10 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
         row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = nmat.ravel()
         if getattr(m, "texture", None) is not None:
             put(row, shading.MAT_TEXTURE, m.texture)
+            colour = found[-1] if row[shading.MAT_TEXTURE_KIND] == kinds.TEX_IMAGE else None
+            if colour is not None and colour.alpha is not None:
+                # A texture with alpha: its colour premultiplied, and its alpha map.
+                put(row, shading.MAT_ALPHA_MAP, colour.alpha)
         if getattr(m, "specular_map", None) is not None:
             put(row, shading.MAT_SPECULAR_MAP, m.specular_map)
         normal_map = getattr(m, "normal_map", None)
@@ -212,6 +217,33 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
     table_rows = (np.array(rows, dtype=np.float64) if rows
                   else np.zeros((0, procedural.PARAMS_SIZE)))
     return textures.pack(found), table_rows
+
+
+def farthest_first(pos, faces, view):
+    """The painter's order of ``faces``: by the eye-space depth of each centroid,
+    farthest first, stably (ties keep file order); int64 face indices."""
+    centroid = pos[faces].mean(axis=1)
+    eye_depth = -(centroid @ view[2, :3] + view[2, 3])
+    return np.argsort(-eye_depth, kind="stable").astype(np.int64)
+
+
+def transparent_last(scene, faces, face_mat, pos, view):
+    """The z-buffer's drawing order with transparent materials (SCENE_FORMAT.md,
+    Transparency): every opaque face first, in file order, then the transparent ones
+    farthest first by centroid eye depth, stably. Clipping and binning keep this order
+    (renderer/geometry.py, renderer/raster/bands.py), so each pixel blends its
+    transparent surfaces back to front over the opaque ones.
+
+    With ``visibility: painter`` there is no depth buffer to hold the opaque surfaces'
+    depth against: there, transparent triangles take their place in the one painter's
+    order of all triangles (farthest first), blended as they are drawn, so that a nearer
+    opaque surface still covers a pane behind it."""
+    blended = np.array([obj.material.transparent for obj in scene.objects], dtype=bool)
+    clear = blended[face_mat]
+    opaque = np.flatnonzero(~clear)
+    glass = np.flatnonzero(clear)
+    glass = glass[farthest_first(pos, faces[glass], view)]
+    return np.concatenate([opaque, glass]).astype(np.int64)
 
 
 def buffer_bytes_per_sample(variant):
@@ -313,18 +345,19 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         geometry.screen_vertices(clip, attrs, bw, bh, bpersp, lo, hi, screen, sattrs)
 
     geometry.run_chunks(pool, threads, nv, vertices)
-    if variant.zbuffer:
+    if variant.zbuffer and variant.blend:
+        order = transparent_last(scene, faces, face_mat, pos, view)
+    elif variant.zbuffer:
         order = ws.iota(faces.shape[0])
     else:
         # Painter's algorithm: eye-space depth of each centroid, farthest first, stably.
-        centroid = pos[faces].mean(axis=1)
-        eye_depth = -(centroid @ view[2, :3] + view[2, 3])
-        order = np.argsort(-eye_depth, kind="stable").astype(np.int64)
+        # (Transparent triangles take their place in it: see transparent_last.)
+        order = farthest_first(pos, faces, view)
     tris, tri_colour, tri_mat, new_clip, new_attrs, counters = geometry.cull_and_clip(
         clip, attrs, faces, face_mat, order, pos, materials,
         geometry.CULL_MODES[scene.render.cull], eye, view_dir, ortho, ambient, dirlights,
         ptlights, variant.has_flat, pool, threads, codes, ndc, variant.has_const,
-        variant.zbuffer, ws.empty)
+        variant.zbuffer and not variant.blend, ws.empty)
     nk = new_clip.shape[0]
     if nk:   # the vertices made by clipping go after the others
         new_screen = np.empty((nk, 4))

@@ -51,11 +51,21 @@ MAT_NORMAL_MAP_KIND = 30
 MAT_BUMP_MAP_KIND = 31
 MAT_LIGHT_MAP_KIND = 32
 MAT_LIGHT_MAP_S_KIND = 33
-MAT_SIZE = 34
+# Transparency (read only by kernels of a variant with blend or alpha_test, see
+# renderer/variants.py): the opacity, the alpha cutoff (-1: none), whether the
+# material is blended (1) or opaque (0), and the alpha map of a colour texture with
+# alpha (renderer/textures.py Texture.alpha: the texture's colour is premultiplied).
+MAT_OPACITY = 34
+MAT_ALPHA_CUTOFF = 35
+MAT_BLEND = 36
+MAT_ALPHA_MAP = 37
+MAT_ALPHA_MAP_KIND = 38
+MAT_SIZE = 39
 #: The kind column of each map's index column.
 MAT_MAP_KIND = {MAT_TEXTURE: MAT_TEXTURE_KIND, MAT_SPECULAR_MAP: MAT_SPECULAR_MAP_KIND,
                 MAT_NORMAL_MAP: MAT_NORMAL_MAP_KIND, MAT_BUMP_MAP: MAT_BUMP_MAP_KIND,
-                MAT_LIGHT_MAP: MAT_LIGHT_MAP_KIND, MAT_LIGHT_MAP_S: MAT_LIGHT_MAP_S_KIND}
+                MAT_LIGHT_MAP: MAT_LIGHT_MAP_KIND, MAT_LIGHT_MAP_S: MAT_LIGHT_MAP_S_KIND,
+                MAT_ALPHA_MAP: MAT_ALPHA_MAP_KIND}
 
 
 def material_table(materials):
@@ -71,12 +81,18 @@ def material_table(materials):
     table[:, MAT_BUMP_STRENGTH] = 0.0
     table[:, MAT_NORMAL_SPACE] = NORMAL_TANGENT
     table[:, MAT_NORMAL_MATRIX:MAT_NORMAL_MATRIX + 9] = np.identity(3).ravel()
+    table[:, MAT_OPACITY] = 1.0
+    table[:, MAT_ALPHA_CUTOFF] = -1.0
     for row, m in zip(table, materials):
         row[MAT_MODE] = SHADING_MODES[m.shading]
         row[MAT_DIFFUSE:MAT_DIFFUSE + 3] = m.diffuse
         row[MAT_AMBIENT:MAT_AMBIENT + 3] = m.ambient
         row[MAT_SPECULAR:MAT_SPECULAR + 3] = m.specular
         row[MAT_SHININESS] = m.shininess
+        row[MAT_OPACITY] = getattr(m, "opacity", 1.0)
+        cutoff = getattr(m, "alpha_cutoff", None)
+        row[MAT_ALPHA_CUTOFF] = -1.0 if cutoff is None else cutoff
+        row[MAT_BLEND] = 1.0 if getattr(m, "transparent", False) else 0.0
     return table
 
 

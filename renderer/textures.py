@@ -3,7 +3,18 @@
 Texture space is SCENE_FORMAT.md's (OpenGL's): u runs left to right, v bottom to top,
 v = 0 is the image's last row, and texel (i, j) of a W x H level has its centre at
 ((i + 0.5) / W, (j + 0.5) / H). Texel values are the file's 8-bit values / 255 (16-bit
-grey / 65535), with no sRGB decoding; alpha is dropped.
+grey / 65535), with no sRGB decoding; alpha is dropped, unless the scene asks for it.
+
+Alpha (a colour texture with ``alpha: true``): the texture becomes two of the pack, the
+colour premultiplied by alpha (r a, g a, b a) and its alpha map (a in all three
+channels, so that it is filtered by the very samplers, levels and weights of the
+colour). The kernels divide the filtered colour by the filtered alpha: a filtered texel
+is then the alpha-weighted mean of the texels it covers, so that the colour of fully
+transparent texels (often black or white in a file, never seen) does not bleed into
+the edge of a cut-out or a pane (no dark fringe around a leaf, magnified or minified),
+and mipmaps of colour and alpha are box filters of the same texels. At a texel centre
+(nearest, or bilinear at the centre) it is that texel's colour and alpha. Textures
+without alpha are unchanged (three channels, shared with every other use of the file).
 
 Texel selection follows the OpenGL 4.6 core specification, section 8.14.2 ("Coordinate
 Wrapping and Texel Selection"), and level-of-detail selection section 8.14.1:
@@ -95,24 +106,32 @@ def _reason(exc):
     return str(exc) or type(exc).__name__
 
 
-def _picture_to_float(picture):
-    """A loaded Pillow image as an (H, W, 3) float32 array in [0, 1], row 0 at the top.
+def _picture_to_float(picture, alpha=False):
+    """A loaded Pillow image as an (H, W, 3) float32 array in [0, 1], row 0 at the top
+    ((H, W, 4) with its alpha channel last when ``alpha``).
 
     16-bit and 32-bit integer grey (``I;16*``, ``I``) are divided by 65535 (values
-    outside 0..65535 clipped), replicated to three channels; every other mode goes
-    through Pillow's ``convert("RGB")`` (L/LA grey replicated, P through its palette,
-    alpha dropped without compositing) and is divided by 255.
+    outside 0..65535 clipped), replicated to three channels (alpha 1); every other mode
+    goes through Pillow's ``convert("RGB")`` (L/LA grey replicated, P through its
+    palette, alpha dropped without compositing), or ``convert("RGBA")`` with ``alpha``
+    (an image without alpha has alpha 1), and is divided by 255.
     """
     mode = picture.mode
+    channels = 4 if alpha else 3
     if mode.startswith("I;16") or mode == "I":
         grey = np.asarray(picture).astype(np.float32)
         grey = np.clip(grey, 0.0, GREY16_MAX) / np.float32(GREY16_MAX)
-        return np.repeat(grey[:, :, None], 3, axis=2)
+        out = np.repeat(grey[:, :, None], channels, axis=2)
+        if alpha:
+            out[:, :, 3] = 1.0
+        return out
     if mode == "P" and "transparency" in picture.info:
         picture = picture.convert("RGBA")  # the documented route for palette alpha
     if mode == "PA":
         picture = picture.convert("RGBA")
-    if picture.mode != "RGB":
+    if alpha and picture.mode != "RGBA":
+        picture = picture.convert("RGBA")
+    if not alpha and picture.mode != "RGB":
         picture = picture.convert("RGB")
     return np.asarray(picture, dtype=np.uint8).astype(np.float32) / np.float32(CHANNEL8_MAX)
 
@@ -136,8 +155,8 @@ def _reduced(picture):
     return picture.reduce(factor)
 
 
-def load_image(path):
-    """Decode an image file into texel values.
+def load_image(path, alpha=False):
+    """Decode an image file into texel values (with ``alpha``, its alpha channel too).
 
     Parameters
     ----------
@@ -151,7 +170,7 @@ def load_image(path):
     Returns
     -------
     numpy.ndarray, shape (H, W, 3), dtype float32, C-contiguous
-        Values in [0, 1] (value / 255). Rows are stored bottom to top: row j is the texel
+        ((H, W, 4), alpha last, with ``alpha``). Values in [0, 1] (value / 255). Rows are stored bottom to top: row j is the texel
         row centred at v = (j + 0.5) / H, so row 0 is the image's last (bottom) row.
 
     Raises
@@ -181,9 +200,11 @@ def load_image(path):
     with picture:
         width, height = picture.size
         factor = -(-max(width, height) // MAX_TEXTURE_SIDE)
-        # Decoding costs a byte a channel, the float texels and their mipmaps 16 more.
+        # Decoding costs a byte a channel, the float texels and their mipmaps 16 more
+        # (twice that with alpha: the premultiplied colour and the alpha map).
         short = memory_shortfall(
-            width * height * (len(picture.getbands()) + 16 * 3 // factor ** 2))
+            width * height * (len(picture.getbands())
+                              + 16 * 3 * (2 if alpha else 1) // factor ** 2))
         if short:
             raise TextureError(name, f"a {width}x{height} image: decoding it {short}")
         try:
@@ -194,7 +215,7 @@ def load_image(path):
                 picture.load()
             if factor > 1:
                 picture = _reduced(picture)
-            rgb = _picture_to_float(picture)
+            rgb = _picture_to_float(picture, alpha)
         except Exception as exc:  # truncated or corrupt data, unsupported mode
             raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
     if rgb.shape[0] == 0 or rgb.shape[1] == 0:
@@ -292,6 +313,9 @@ class Texture:
     wrap   : WRAP_* ;  filter : FILTER_*
     scale  : (2,) float64, the factors u and v are multiplied by before sampling
     name   : where it came from (the image path), for messages
+    alpha  : None, or the alpha map of a texture with alpha: a Texture of the same
+             sizes, wrap, filter and scale whose three channels hold alpha; ``levels``
+             then hold the colour premultiplied by it (see the module docstring)
     """
 
     levels: list
@@ -299,6 +323,24 @@ class Texture:
     filter: int
     scale: np.ndarray
     name: str
+    alpha: "Texture | None" = None
+
+
+def premultiplied(rgba):
+    """(colour premultiplied by alpha (h, w, 3), alpha in three channels (h, w, 3)),
+    float32, from an (h, w, 4) array of straight (unassociated) colour and alpha."""
+    rgba = np.asarray(rgba, dtype=np.float32)
+    a = rgba[:, :, 3:4]
+    return (np.ascontiguousarray(rgba[:, :, :3] * a),
+            np.ascontiguousarray(np.repeat(a, 3, axis=2)))
+
+
+def _alpha_pair(colour_levels, alpha_levels, wrap, filt, scale, name):
+    """The Texture of a premultiplied colour and its alpha map (see Texture.alpha)."""
+    alpha = Texture(levels=list(alpha_levels), wrap=wrap, filter=filt, scale=scale,
+                    name=f"{name} (alpha)")
+    return Texture(levels=list(colour_levels), wrap=wrap, filter=filt, scale=scale,
+                   name=name, alpha=alpha)
 
 
 def _mode(value, registry, what, name):
@@ -331,12 +373,14 @@ def make_texture(image, filter="trilinear", wrap="repeat", scale=(1.0, 1.0), nam
     """
     filt = _mode(filter, FILTER_MODES, "filter", name)
     wrap_mode = _mode(wrap, WRAP_MODES, "wrap", name)
-    if filt == FILTER_TRILINEAR:
-        levels = build_mipmaps(image)
-    else:
-        levels = [_level0(image)]
-    return Texture(levels=levels, wrap=wrap_mode, filter=filt, scale=_scale(scale, name),
-                   name=str(name))
+    build = build_mipmaps if filt == FILTER_TRILINEAR else (lambda level: [_level0(level)])
+    image = np.asarray(image)
+    if image.ndim == 3 and image.shape[2] == 4:   # colour and alpha: see Texture.alpha
+        colour, alpha = premultiplied(image)
+        return _alpha_pair(build(colour), build(alpha), wrap_mode, filt,
+                           _scale(scale, name), str(name))
+    return Texture(levels=build(image), wrap=wrap_mode, filter=filt,
+                   scale=_scale(scale, name), name=str(name))
 
 
 # Decoded images and pyramids, keyed by (resolved path, mtime_ns, size, need_mips). An
@@ -411,6 +455,40 @@ def _cached_levels(path, need_mips):
     return levels
 
 
+def _cached_alpha_levels(path, need_mips):
+    """(premultiplied colour levels, alpha levels) of the image at ``path`` (see
+    Texture.alpha), decoded with its alpha channel once per (resolved path,
+    modification time, size), as :func:`_cached_levels` keeps the colour alone."""
+    name = os.fspath(path)
+    shipped = _SHIPPED.get(name)
+    if shipped is not None and shipped.shape[2] == 4:
+        key = ("shipped", name, id(shipped), bool(need_mips), "alpha")
+        decode = lambda: shipped  # noqa: E731
+    else:
+        try:
+            resolved = str(pathlib.Path(name).resolve())
+            info = os.stat(resolved)
+        except FileNotFoundError as exc:
+            raise TextureError(name, "no such file") from exc
+        except OSError as exc:
+            raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
+        key = (resolved, info.st_mtime_ns, info.st_size, bool(need_mips), "alpha")
+        decode = lambda: load_image(name, alpha=True)  # noqa: E731
+    with _CACHE_LOCK:
+        hit = _CACHE.get(key)
+    if hit is not None:
+        return hit
+    colour, alpha = premultiplied(decode())
+    build = build_mipmaps if need_mips else (lambda level: [level])
+    hit = (tuple(build(colour)), tuple(build(alpha)))
+    for levels in hit:
+        for level in levels:
+            level.setflags(write=False)
+    with _CACHE_LOCK:
+        _CACHE[key] = hit
+    return hit
+
+
 def preload(path):
     """Decode the image at ``path`` into the cache (level 0), so that a render of it later
     decodes nothing, and so that the scene loader finds an unreadable file while it can
@@ -418,8 +496,9 @@ def preload(path):
     _cached_levels(path, False)
 
 
-def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1)):
-    """Load an image file as a :class:`Texture`.
+def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1), alpha=False):
+    """Load an image file as a :class:`Texture` (with ``alpha``, its colour premultiplied
+    and its alpha map: see Texture.alpha).
 
     Parameters
     ----------
@@ -446,6 +525,9 @@ def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1)):
     filt = _mode(filter, FILTER_MODES, "filter", name)
     wrap_mode = _mode(wrap, WRAP_MODES, "wrap", name)
     scale = _scale(scale, name)
+    if alpha:
+        colour, alphas = _cached_alpha_levels(name, filt == FILTER_TRILINEAR)
+        return _alpha_pair(colour, alphas, wrap_mode, filt, scale, name)
     levels = _cached_levels(name, filt == FILTER_TRILINEAR)
     return Texture(levels=list(levels), wrap=wrap_mode, filter=filt, scale=scale, name=name)
 

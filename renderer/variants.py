@@ -70,6 +70,10 @@ class Variant(NamedTuple):
     procedural: bool = False   # some map is a procedural texture (object-space position)
     image_maps: bool = False   # some map is an image (texture coordinates)
     has_const: bool = True     # some triangles have one colour, flat or unlit (geometry)
+    # Transparency (SCENE_FORMAT.md version 2): off unless a material asks for it.
+    blend: bool = False        # some material is transparent: blended, no depth write
+    alpha_test: bool = False   # some material has an alpha_cutoff: fragments discarded
+    alpha_map: bool = False    # some colour texture has alpha: its alpha map fetched
 
     @property
     def need_uv(self):
@@ -133,6 +137,13 @@ class Variant(NamedTuple):
         lines.append("perspective-correct interpolation" if self.perspective_correct
                      else "affine interpolation")
         lines.append("z-buffer" if self.zbuffer else "painter's algorithm (sorted, no z-buffer)")
+        if self.blend:
+            lines.append("transparent triangles drawn last, farthest first, blended"
+                         + (" without writing depth" if self.zbuffer else ""))
+        if self.alpha_test:
+            lines.append("alpha test (alpha_cutoff): fragments below it discarded")
+        if self.alpha_map:
+            lines.append("texture alpha (premultiplied colour, alpha map fetched)")
         return lines
 
 
@@ -215,4 +226,8 @@ def variant_for(scene):
         procedural=procedural,
         image_maps=images,
         has_const=FLAT in modes or UNLIT in modes,
+        blend=any(getattr(obj.material, "transparent", False) for obj in scene.objects),
+        alpha_test=any(getattr(obj.material, "alpha_cutoff", None) is not None
+                       for obj in scene.objects),
+        alpha_map=any(getattr(obj.material, "alpha_map", False) for obj in scene.objects),
     )

@@ -79,6 +79,8 @@ from numba import njit
 
 from .. import procedural, shading, textures
 from ..kinds import TEX_IMAGE, TEX_NONE, TEX_PROCEDURAL
+from ..shading import (MAT_ALPHA_CUTOFF, MAT_ALPHA_MAP, MAT_ALPHA_MAP_KIND, MAT_BLEND,
+                       MAT_OPACITY)
 from ..shading import (GOURAUD, MAT_BUMP_MAP, MAT_BUMP_MAP_KIND, MAT_BUMP_STRENGTH,
                        MAT_LIGHT_MAP, MAT_LIGHT_MAP_S, MAT_LIGHT_MAP_S_KIND, MAT_MODE,
                        MAT_NORMAL_MAP, MAT_NORMAL_MAP_KIND, MAT_NORMAL_MATRIX,
@@ -406,6 +408,21 @@ def depth_test(span, R, k, dflat, d0, z0, dz, vis):
     dflat[d0 + k] = z if ok else old
 
 
+@njit(cache=True, forceinline=True)
+def depth_probe(span, R, k, dflat, d0, z0, dz, vis):
+    """The depth test of depth_test without the write: for transparent triangles
+    (tested, never written) and alpha-cut ones (written by depth_write once the
+    fragment has passed the cutoff). The same arithmetic, so the same bits."""
+    z = z0 + dz * span[R.dx, k]
+    vis[k] = not z >= dflat[d0 + k]
+
+
+@njit(cache=True, forceinline=True)
+def depth_write(span, R, k, dflat, d0, z0, dz):
+    """Write pixel k's depth, as depth_test computed it (an alpha-cut fragment kept)."""
+    dflat[d0 + k] = z0 + dz * span[R.dx, k]
+
+
 @njit(cache=True, forceinline=True, error_model="numpy")
 def perspective_w(span, R, k, q0, dq):
     """w = 1/q at pixel k, into row R.w (the row holds 1 where nothing is divided)."""
@@ -483,9 +500,10 @@ def view_along(span, R, k, vx, vy, vz):
 
 @njit(cache=True, forceinline=True, error_model="numpy")
 def interpolate_span(span, R, V, n, i_first, ax, zbuf, dflat, d0, vis, interp, lo, hi,
-                     need_w, has_uv, lit, view, eye3, view3, ortho):
+                     need_w, has_uv, lit, view, eye3, view3, ortho, zwrite=True):
     """Span interpolation and depth test of a long span: each stage over the whole span,
     a pass per stage (the kernel runs the same stages pixel by pixel on short spans).
+    Without ``zwrite`` the depth is tested and not written (depth_probe).
     ``interp`` bundles the triangle's planes (the thread's own arrays); the eye and the
     view direction come as numbers (eye3, view3), not the shared arrays (see the module
     docstring)."""
@@ -495,8 +513,12 @@ def interpolate_span(span, R, V, n, i_first, ax, zbuf, dflat, d0, vis, interp, l
     if zbuf:
         z0 = cur[R.z]
         dz = dfdx[R.z]
-        for k in range(n):
-            depth_test(span, R, k, dflat, d0, z0, dz, vis)
+        if zwrite:
+            for k in range(n):
+                depth_test(span, R, k, dflat, d0, z0, dz, vis)
+        else:
+            for k in range(n):
+                depth_probe(span, R, k, dflat, d0, z0, dz, vis)
     if need_w:
         q0 = cur[R.q]
         dq = dfdx[R.q]
@@ -638,6 +660,11 @@ def raster_kernel(variant):
     NEED_UV = variant.need_uv
     NEED_LOD = variant.need_lod
     PROCEDURAL = variant.procedural
+    # Transparency: blending (no depth write), the alpha test, the alpha map's fetch.
+    BLEND = variant.blend
+    ALPHA_TEST = variant.alpha_test
+    ALPHA_MAP = variant.alpha_map
+    OPACITY = BLEND or ALPHA_TEST
     R_UV, R_OBJ = R.uv, R.obj
     HAS_S = R.col_s >= 0
     R0_LO, R0_HI = R.const_range
@@ -728,6 +755,16 @@ def raster_kernel(variant):
                 bumpy_mat = BUMPY and (
                     (NORMAL_MAP and int(mat[MAT_NORMAL_MAP_KIND]) != TEX_NONE)
                     or (BUMP_MAP and int(mat[MAT_BUMP_MAP_KIND]) != TEX_NONE))
+                # Transparency: a blended material tests depth and never writes it; an
+                # alpha-cut one writes it for the fragments it keeps; the opacity, its
+                # cutoff and the alpha map (premultiplied colour, see textures.py).
+                blend_mat = BLEND and mat[MAT_BLEND] != 0.0
+                cut_mat = ALPHA_TEST and mat[MAT_ALPHA_CUTOFF] >= 0.0
+                zwrite = not (blend_mat or cut_mat)
+                opacity = mat[MAT_OPACITY] if OPACITY else 1.0
+                cutoff = mat[MAT_ALPHA_CUTOFF] if ALPHA_TEST else -1.0
+                alpha_kind = int(mat[MAT_ALPHA_MAP_KIND]) if ALPHA_MAP else TEX_NONE
+                alpha_id = int(mat[MAT_ALPHA_MAP]) if ALPHA_MAP else -1
                 if kind == KIND_CONST:
                     lo, hi = R0_LO, R0_HI
                 elif kind == KIND_VCOLOR:
@@ -799,12 +836,18 @@ def raster_kernel(variant):
                         interpolate_span(span, R, V, n, i_first, ax, ZBUF, dflat, d0, vis,
                                          interp, lo, hi, need_w, has_uv, lit, view,
                                          (eye[0], eye[1], eye[2]),
-                                         (view_dir[0], view_dir[1], view_dir[2]), ortho)
+                                         (view_dir[0], view_dir[1], view_dir[2]), ortho,
+                                         zwrite)
                     else:
                         for k in range(n):   # the same stages, pixel by pixel
                             span_offset(span, R, k, i_first, ax)
                             if ZBUF:
-                                depth_test(span, R, k, dflat, d0, cur[R.z], dfdx[R.z], vis)
+                                if OPACITY and not zwrite:
+                                    depth_probe(span, R, k, dflat, d0, cur[R.z],
+                                                dfdx[R.z], vis)
+                                else:
+                                    depth_test(span, R, k, dflat, d0, cur[R.z], dfdx[R.z],
+                                               vis)
                                 if not vis[k]:
                                     continue
                             if need_w:
@@ -848,9 +891,29 @@ def raster_kernel(variant):
                         if ZBUF and not vis[k]:
                             continue
                         i = i_first + k
-                        shaded += 1
                         ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = pixel_inputs(
                             span, R, k, has_uv, has_obj, NEED_LOD)
+                        # -------- opacity: the material's times the alpha map's; the
+                        # alpha test discards below the cutoff, and writes the depth of
+                        # a fragment it keeps.
+                        op = opacity
+                        ta = 1.0
+                        if ALPHA_MAP and alpha_kind == TEX_IMAGE:
+                            if level_span:   # the colour's level: same sizes
+                                ta, _, _ = textures.sample_level(
+                                    texels, levels, tex_table, tex_scales, alpha_id, u, v,
+                                    int(span[R.lod, k]), span[R.lod + 1, k])
+                            else:
+                                ta, _, _ = textures.sample(texels, levels, tex_table,
+                                                           tex_scales, alpha_id, u, v,
+                                                           dudx, dvdx, dudy, dvdy)
+                            op *= ta
+                        if ALPHA_TEST and cut_mat:
+                            if op < cutoff:
+                                continue
+                            if ZBUF:
+                                depth_write(span, R, k, dflat, d0, cur[R.z], dfdx[R.z])
+                        shaded += 1
                         # Lighting: the light D (multiplied by the texture) and S.
                         if kind == KIND_CONST:
                             dr, dg, db, sr, sg, sb = triangle_light(tri_colour, t)
@@ -897,6 +960,12 @@ def raster_kernel(variant):
                                 tr, tg, tb = procedural.evaluate_at(proc, tex_id, ox, oy, oz)
                             else:
                                 tr = tg = tb = 1.0
+                            if ALPHA_MAP and alpha_kind == TEX_IMAGE:
+                                # Premultiplied texels: the colour is P / alpha.
+                                un = 1.0 / ta if ta > 0.0 else 0.0
+                                tr *= un
+                                tg *= un
+                                tb *= un
                             dr *= tr
                             dg *= tg
                             db *= tb
@@ -913,9 +982,17 @@ def raster_kernel(variant):
                             sr *= kr
                             sg *= kg
                             sb *= kb
-                        colour[j, i, 0] = dr + sr
-                        colour[j, i, 1] = dg + sg
-                        colour[j, i, 2] = db + sb
+                        if BLEND and blend_mat:
+                            # dst = opacity src + (1 - opacity) dst, in linear colour
+                            # (unclamped: the resolve stage clamps), per sample.
+                            keep = 1.0 - op
+                            colour[j, i, 0] = op * (dr + sr) + keep * colour[j, i, 0]
+                            colour[j, i, 1] = op * (dg + sg) + keep * colour[j, i, 1]
+                            colour[j, i, 2] = op * (db + sb) + keep * colour[j, i, 2]
+                        else:
+                            colour[j, i, 0] = dr + sr
+                            colour[j, i, 1] = dg + sg
+                            colour[j, i, 2] = db + sb
         counts[COUNT_FRAGMENTS] += fragments
         counts[COUNT_SHADED] += shaded
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from .files import _meshes_module, _procedural_module
 from .nodes import (
-    _ANIMATION_KEYS, _BUMP_MAP_KEYS, _CAMERA_KEYS, _IMAGE_KEYS, _NORMAL_MAP_KEYS, _ORBIT_KEYS,
-    _RENDER_KEYS, _TOP_KEYS,
+    _ANIMATION_KEYS, _BUMP_MAP_KEYS, _CAMERA_KEYS, _COLOUR_TEXTURE_KEYS, _IMAGE_KEYS,
+    _NORMAL_MAP_KEYS, _ORBIT_KEYS, _RENDER_KEYS, _TOP_KEYS,
     _TRANSFORM_KEYS, _light_keys, _material_keys, _object_keys, _primitive_keys,
     _procedural_keys, _texture_keys,
 )
@@ -45,7 +45,7 @@ def accepted_keys():
         "camera": tuple(_CAMERA_KEYS),
         "lights": _union(_light_keys(kind) for kind in LIGHT_TYPES),
         "materials": tuple(_material_keys(None)),
-        "textures": tuple(_texture_keys(None, {})),
+        "textures": tuple(_texture_keys(None, _COLOUR_TEXTURE_KEYS)),
         "procedural textures": _union(_procedural_keys(spec, {}) for spec in patterns),
         "normal_map": tuple(_texture_keys(None, _NORMAL_MAP_KEYS)),
         "bump_map": tuple(_texture_keys(None, _BUMP_MAP_KEYS)),

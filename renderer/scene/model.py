@@ -74,6 +74,7 @@ class TextureSpec:
     filter: str = DEFAULT_FILTER
     wrap: str = "repeat"
     scale: np.ndarray = _vec(1.0, 1.0)
+    alpha: bool = False   # a colour texture's alpha multiplies the material's opacity
 
 
 @dataclass
@@ -128,6 +129,11 @@ class Material:
       the normal), used with that shading only;
     - ``matcap``: the TextureSpec of ``shading: matcap`` (indexed by the normal; set
       exactly when the shading is matcap).
+
+    Transparency (the contract's version 2): ``opacity`` in [0, 1], times the colour
+    texture's alpha where it has ``alpha: true``; with ``alpha_cutoff`` a fragment whose
+    opacity is below it is discarded and the others are opaque, otherwise a material
+    whose opacity can be below 1 is ``transparent`` (blended, drawn last).
     """
 
     name: str | None = None
@@ -142,6 +148,8 @@ class Material:
     bump_map: BumpMapSpec | None = None
     phong_map_size: int = 256
     matcap: TextureSpec | None = None
+    opacity: float = 1.0
+    alpha_cutoff: float | None = None
 
     #: Not a field: the material key that gave a map where it is not the map's own key
     #: (``{"texture": "diffuse"}`` for a texture given as ``diffuse``), for messages.
@@ -150,6 +158,18 @@ class Material:
     def __post_init__(self):
         if self.ambient is None:
             self.ambient = np.array(self.diffuse, dtype=np.float64)
+
+    @property
+    def alpha_map(self):
+        """Whether the colour texture's alpha multiplies the opacity (an image texture
+        with ``alpha: true``)."""
+        return isinstance(self.texture, TextureSpec) and self.texture.alpha
+
+    @property
+    def transparent(self):
+        """Blended and drawn after the opaque triangles: no ``alpha_cutoff``, and an
+        opacity below 1 or an alpha texture."""
+        return self.alpha_cutoff is None and (self.opacity < 1.0 or self.alpha_map)
 
 
 @dataclass

@@ -256,16 +256,19 @@ _UV_MAPS = ("texture", "specular_map", "normal_map", "bump_map")
 def _material_keys(base_dir):
     return {
         "shading": lambda v, w: _choice(v, w, SHADING_MODES),
-        "diffuse": lambda v, w: _texture(v, w, base_dir) if _is_texture(v) else _color(v, w),
+        "diffuse": lambda v, w: (_texture(v, w, base_dir, colour=True) if _is_texture(v)
+                                 else _color(v, w)),
         "ambient": _ambient,
         "specular": lambda v, w: _texture(v, w, base_dir) if _is_texture(v) else _specular(v, w),
         "shininess": lambda v, w: _number(v, w, low=0),
-        "texture": lambda v, w: _texture(v, w, base_dir),
+        "texture": lambda v, w: _texture(v, w, base_dir, colour=True),
         "specular_map": lambda v, w: _texture(v, w, base_dir),
         "normal_map": lambda v, w: _normal_map(v, w, base_dir),
         "bump_map": lambda v, w: _bump_map(v, w, base_dir),
         "phong_map_size": lambda v, w: _integer(v, w, *PHONG_MAP_SIZES),
         "matcap": lambda v, w: _matcap(v, w, base_dir),
+        "opacity": lambda v, w: _number(v, w, low=0, high=1),
+        "alpha_cutoff": lambda v, w: _number(v, w, low=0, high=1),
     }
 
 
@@ -353,16 +356,31 @@ def _ambient(value, where):
     return _color(value, where)
 
 
-def _texture(node, path, base_dir, procedural=True):
+#: The keys a colour texture (``texture``, a texture given as ``diffuse``) takes besides
+#: those of every image map.
+_COLOUR_TEXTURE_KEYS = {"alpha": _boolean}
+
+
+def _texture(node, path, base_dir, procedural=True, colour=False):
     """``texture: file.png`` or ``texture: {image, filter, wrap, scale}``; null: none.
     The same for ``specular_map``, ``matcap`` and a texture ``diffuse`` or ``specular``.
     Where ``procedural`` (all but ``matcap``), ``{procedural: NAME, ...}`` gives a
-    ProceduralSpec (see ``_procedural``)."""
+    ProceduralSpec (see ``_procedural``). A ``colour`` texture (``texture``, ``diffuse``)
+    also takes ``alpha``."""
     if node is None:
         return None
+    if isinstance(node, dict) and "alpha" in node:
+        if not colour:
+            raise _Invalid(_join(path, "alpha"), "only a colour texture takes alpha "
+                           "(texture, or a texture given as diffuse)")
+        if _is_procedural(node):
+            raise _Invalid(_join(path, "alpha"), "a procedural texture has no alpha; "
+                           "alpha is an image texture's (its alpha channel)")
     if procedural and _is_procedural(node):
         return _procedural(node, path, {}, "texture")[0]
-    return TextureSpec(**_texture_fields(node, path, base_dir, "a texture", {}, DEFAULT_FILTER))
+    extra = _COLOUR_TEXTURE_KEYS if colour else {}
+    return TextureSpec(**_texture_fields(node, path, base_dir, "a texture", extra,
+                                         DEFAULT_FILTER))
 
 
 #: The keys a normal map takes besides those of every image map.
