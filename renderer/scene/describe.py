@@ -61,7 +61,8 @@ def _describe_maps(material, base_dir):
 
     maps = []
     if material.texture is not None:
-        maps.append("texture " + image(material.texture))
+        alpha = ("alpha",) if getattr(material.texture, "alpha", False) else ()
+        maps.append("texture " + image(material.texture, *alpha))
     if material.specular_map is not None:
         maps.append("specular map " + image(material.specular_map))
     if material.normal_map is not None:
@@ -74,6 +75,12 @@ def _describe_maps(material, base_dir):
         maps.append(f"phong map {material.phong_map_size}x{material.phong_map_size}")
     if material.matcap is not None:
         maps.append(f"matcap {_relative(material.matcap.image, base_dir)} (bilinear, clamp)")
+    if material.alpha_cutoff is not None:
+        maps.append(f"alpha cutoff {_compact(material.alpha_cutoff)}"
+                    + (f" of opacity {_compact(material.opacity)}"
+                       if material.opacity < 1 else ""))
+    elif material.transparent:
+        maps.append(f"transparent, opacity {_compact(material.opacity)}")
     return maps
 
 

@@ -64,6 +64,10 @@ CAPTIONS = {
     "textures_phong_map": "phong, phong_map and matcap side by side",
     "textures_specular": "a specular map on a wall and a sphere",
     "textures_wrap": "repeat, clamp and mirror with a UV grid tiled 3x3",
+    "transparency_glass": "coloured glass panes (opacity 0.45) blended over a brick wall "
+                          "and a ball, a tilted pane in front",
+    "transparency_leaves": "leaves cut out by texture alpha (alpha_cutoff 0.5), crossing "
+                           "leaves and a magnified one",
     "zbuffer": "the painter's scene with a z-buffer: the boards intersect cleanly",
 }
 
