@@ -31,7 +31,8 @@ The package's modules:
   ``coverage`` (random triangles), ``depth`` (depth precision, the eye plane, the camera
   inside a mesh), ``scale`` (huge and tiny triangles, world scale), ``lighting``
   (shading against the Phong formula), ``inputs`` (input errors), ``sampling``
-  (textures and float32 samples).
+  (textures and float32 samples), ``transparency`` (opacity 0 and 1, a thousand
+  stacked layers against the closed-form blend).
 
 Each case returns a Result; the property string says what is asserted, the figure
 what was measured.
@@ -65,6 +66,10 @@ from .inputs import (
 from .sampling import (
     UV_OFFSETS, precision_samples, texture_1x1, texture_large_uv, texture_lod_extremes,
 )
+from .transparency import (
+    LAYERS, LAYERS_FLOAT32_TOLERANCE, LAYERS_FLOAT64_TOLERANCE, transparency_opacity_one,
+    transparency_opacity_zero, transparency_stacked_layers,
+)
 
 
 # ============================================================================= running
@@ -76,7 +81,8 @@ CASES = (
     huge_triangles_kernel, huge_triangles_pipeline, tiny_triangles, world_scale,
     shading_shininess, shading_zero_normals, shading_light_at_surface, light_direction_zero,
     light_direction_scale, nonfinite_vertices, texture_large_uv, texture_lod_extremes,
-    texture_1x1, precision_samples,
+    texture_1x1, precision_samples, transparency_opacity_zero, transparency_opacity_one,
+    transparency_stacked_layers,
 )
 
 
