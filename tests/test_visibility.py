@@ -83,3 +83,65 @@ def test_threads_give_the_same_buffers(threads):
         many = visibility.draw(screen, tris, 100, 80, pool=pool, threads=threads)
     assert np.array_equal(one[0], many[0]) and np.array_equal(one[1], many[1])
     assert (one[1] >= 0).mean() > 0.5
+
+
+# ------------------------------------------------------------------ the alpha test
+
+
+def _alpha_setup(alphas, cutoff, opacity=1.0, blend=False, filter="nearest"):
+    """Two triangles covering a 32 x 8 image, uv across it (q = 1: orthographic), one
+    material with an alpha texture of one row of texels ``alphas``."""
+    from renderer import shading, textures
+
+    rgba = np.ones((1, len(alphas), 4))
+    rgba[0, :, 3] = alphas
+    tex = textures.make_texture(rgba, filter, "clamp")
+    pack = textures.pack([tex, tex.alpha])
+    table = shading.material_table([])
+    table[0, shading.MAT_ALPHA_CUTOFF] = -1.0 if cutoff is None else cutoff
+    table[0, shading.MAT_OPACITY] = opacity
+    table[0, shading.MAT_BLEND] = 1.0 if blend else 0.0
+    table[0, shading.MAT_ALPHA_MAP_KIND] = 1   # kinds.TEX_IMAGE
+    table[0, shading.MAT_ALPHA_MAP] = 1
+    screen = _screen([(0, 0, 0.5), (32, 0, 0.5), (32, 8, 0.5), (0, 8, 0.5)])
+    suv = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], np.float64)
+    tris = np.array([[0, 1, 2], [0, 2, 3]], np.int32)
+    alpha = visibility.AlphaTest(suv, np.zeros(2, np.int32), table, pack.arrays)
+    return screen, tris, alpha
+
+
+def test_alpha_test_cuts_below_the_cutoff_and_keeps_the_rest():
+    from renderer.kinds import TEX_IMAGE
+
+    assert TEX_IMAGE == 1
+    screen, tris, alpha = _alpha_setup([0.0, 0.3, 0.6, 1.0], cutoff=0.5)
+    depth, ids = visibility.draw(screen, tris, 32, 8, alpha=alpha)
+    kept = np.isfinite(depth)
+    # Texel k covers columns 8k .. 8k + 7: the first two are cut, the last two kept.
+    assert not kept[:, :16].any() and kept[:, 16:].all()
+    assert (ids[:, :16] == -1).all() and (ids[:, 16:] >= 0).all()
+    # Opacity scales alpha: 0.6 * 0.8 < 0.5 cuts the third texel too.
+    screen, tris, alpha = _alpha_setup([0.0, 0.3, 0.6, 1.0], cutoff=0.5, opacity=0.8)
+    depth, _ = visibility.draw(screen, tris, 32, 8, ids=False, alpha=alpha)
+    assert not np.isfinite(depth[:, :24]).any() and np.isfinite(depth[:, 24:]).all()
+    # Without the alpha test the same triangles cover everything.
+    depth, _ = visibility.draw(screen, tris, 32, 8, ids=False)
+    assert np.isfinite(depth).all()
+
+
+def test_alpha_test_skips_transparent_triangles_and_keeps_uncut_ones():
+    screen, tris, alpha = _alpha_setup([0.0, 1.0], cutoff=None, blend=True)
+    depth, _ = visibility.draw(screen, tris, 32, 8, ids=False, alpha=alpha)
+    assert not np.isfinite(depth).any()              # transparent: no depth, no shadow
+    screen, tris, alpha = _alpha_setup([0.0, 1.0], cutoff=None, blend=False)
+    depth, _ = visibility.draw(screen, tris, 32, 8, ids=False, alpha=alpha)
+    assert np.isfinite(depth).all()                  # opaque, no cutoff: all drawn
+
+
+def test_alpha_test_magnified_bilinear_cuts_at_the_interpolated_alpha():
+    # Alpha 1 then 0, bilinear and clamped: it falls linearly from u = 1/4 to 3/4, so
+    # 0.5 is crossed at u = 1/2: columns 0..15 kept, 16..31 cut.
+    screen, tris, alpha = _alpha_setup([1.0, 0.0], cutoff=0.5, filter="bilinear")
+    depth, _ = visibility.draw(screen, tris, 32, 8, ids=False, alpha=alpha)
+    kept = np.isfinite(depth)
+    assert kept[:, :16].all() and not kept[:, 16:].any()
