@@ -106,6 +106,13 @@ def scene_images(scene):
     return found
 
 
+def scene_alpha_images(scene):
+    """The image files of a scene's colour textures with ``alpha: true`` (shipped with
+    their alpha channel, see textures.ship)."""
+    return [obj.material.texture.image for obj in scene.objects
+            if getattr(obj.material, "alpha_map", False)]
+
+
 def render_job(job, threads=None, encode=True):
     """Render one job here: a :class:`Result`, never an exception for a bad frame. With
     ``encode`` False the data is the image even when the job has an output (see
@@ -244,7 +251,8 @@ class DaskExecutor:
             light, meshes = _split_meshes(job.scene)
             key = tuple(map(id, meshes))   # the frames of one scene share its meshes
             if key not in heavy:
-                shipped = textures.ship(scene_images(job.scene))
+                shipped = textures.ship(scene_images(job.scene),
+                                        alpha=scene_alpha_images(job.scene))
                 heavy[key] = (client.submit(_same, meshes, pure=False),
                               client.submit(_same, shipped, pure=False) if shipped else {})
                 # On every worker: the scheduler runs a job where its data is, so data

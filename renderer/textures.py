@@ -400,10 +400,14 @@ def clear_cache():
 _SHIPPED = {}
 
 
-def ship(paths):
+def ship(paths, alpha=()):
     """{path: level 0} of the image files ``paths``, decoded here (through the cache), to
-    send with a scene to a process that may not have the files: :func:`receive` there."""
-    return {os.fspath(p): _cached_levels(p, False)[0] for p in paths}
+    send with a scene to a process that may not have the files: :func:`receive` there.
+    Those also in ``alpha`` (textures with ``alpha: true``) go with their alpha channel,
+    (h, w, 4), which serves their uses without alpha too."""
+    alpha = {os.fspath(p) for p in alpha}
+    return {os.fspath(p): (load_image(p, alpha=True) if os.fspath(p) in alpha
+                           else _cached_levels(p, False)[0]) for p in paths}
 
 
 def receive(shipped):
@@ -422,6 +426,8 @@ def _cached_levels(path, need_mips):
         with _CACHE_LOCK:
             hit = _CACHE.get(key)
         if hit is None:
+            if shipped.shape[2] == 4:   # shipped with alpha (see ship): the colour
+                shipped = np.ascontiguousarray(shipped[:, :, :3])
             hit = tuple(build_mipmaps(shipped)) if need_mips else (shipped,)
             for level in hit:
                 level.setflags(write=False)

@@ -234,3 +234,33 @@ def test_bad_transparency_keys_name_the_key(tmp_path, material, key, message):
     text = str(info.value)
     assert f"objects[0].material.{key}: " in text and message in text, text
     assert "\n" not in text
+
+
+def test_an_alpha_texture_ships_with_its_alpha(tmp_path, monkeypatch):
+    # A worker without the file (renderer/batch.py ships decoded images): the texture
+    # arrives with its alpha channel and renders as from the file.
+    import dataclasses
+
+    from renderer import batch, textures
+
+    monkeypatch.setattr(textures, "_SHIPPED", {})
+    write_rgba(tmp_path / "strip.png", [[[255, 0, 0, 0], [0, 0, 255, 255]]])
+    here = scene([square(1.0, (1, 1, 1), texture={"image": "strip.png", "alpha": True,
+                                                  "filter": "nearest"}, alpha_cutoff=0.5),
+                  square(-1.0, GREEN)], tmp_path)
+    want = renderer.render(here)
+    shipped = textures.ship(batch.scene_images(here), alpha=batch.scene_alpha_images(here))
+    assert next(iter(shipped.values())).shape == (1, 2, 4)
+    nowhere = str(tmp_path / "nowhere" / "strip.png")
+    material = here.objects[0].material
+    moved = dataclasses.replace(material, texture=dataclasses.replace(material.texture,
+                                                                     image=nowhere))
+    there = dataclasses.replace(here, objects=[dataclasses.replace(here.objects[0],
+                                                                   material=moved),
+                                               here.objects[1]])
+    textures.receive({nowhere: next(iter(shipped.values()))})
+    got = renderer.render(there)
+    textures.clear_cache()
+    assert np.array_equal(got, want)
+    assert_pixel(got, 16, 4, GREEN)
+    assert_pixel(got, 16, 28, (0, 0, 1))
