@@ -390,10 +390,14 @@ def material_row(diffuse, ambient, specular, shininess, mode=shading.PHONG):
     row[shading.MAT_SHININESS] = shininess
     # No maps: every texture column -1, tangent space, identity normal matrix.
     for column in (shading.MAT_TEXTURE, shading.MAT_SPECULAR_MAP, shading.MAT_NORMAL_MAP,
-                   shading.MAT_BUMP_MAP, shading.MAT_LIGHT_MAP, shading.MAT_LIGHT_MAP_S):
+                   shading.MAT_BUMP_MAP, shading.MAT_LIGHT_MAP, shading.MAT_LIGHT_MAP_S,
+                   shading.MAT_ALPHA_MAP):
         row[column] = -1
     row[shading.MAT_NORMAL_SPACE] = shading.NORMAL_TANGENT
     row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = np.identity(3).ravel()
+    # Opaque: opacity 1, no alpha cutoff (-1), not blended.
+    row[shading.MAT_OPACITY] = 1.0
+    row[shading.MAT_ALPHA_CUTOFF] = -1.0
     return row
 
 
