@@ -495,6 +495,16 @@ def _cached_alpha_levels(path, need_mips):
     return hit
 
 
+def has_alpha(path):
+    """Whether the image file at ``path`` has an alpha channel (or a palette
+    transparency) for ``alpha: true`` to read; False when it cannot be opened."""
+    try:
+        with Image.open(os.fspath(path)) as picture:
+            return "A" in picture.getbands() or "transparency" in picture.info
+    except Exception:   # noqa: BLE001 - the decode itself reports unreadable files
+        return False
+
+
 def preload(path):
     """Decode the image at ``path`` into the cache (level 0), so that a render of it later
     decodes nothing, and so that the scene loader finds an unreadable file while it can

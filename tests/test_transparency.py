@@ -264,3 +264,12 @@ def test_an_alpha_texture_ships_with_its_alpha(tmp_path, monkeypatch):
     assert np.array_equal(got, want)
     assert_pixel(got, 16, 4, GREEN)
     assert_pixel(got, 16, 28, (0, 0, 1))
+
+
+def test_alpha_on_an_image_without_alpha_warns(tmp_path):
+    Image.fromarray(np.zeros((2, 2, 3), np.uint8)).save(tmp_path / "rgb.png")
+    write_rgba(tmp_path / "rgba.png", np.zeros((2, 2, 4)))
+    plain = scene([square(0.0, RED, texture={"image": "rgb.png", "alpha": True})], tmp_path)
+    assert any("texture.alpha: the image has no alpha channel" in w for w in plain.warnings)
+    assert not scene([square(0.0, RED, texture={"image": "rgba.png", "alpha": True})],
+                     tmp_path).warnings

@@ -28,7 +28,8 @@ from .checks import (
     _direction, _existing_file, _fields, _integer, _Invalid, _item, _join, _known_keys,
     _label, _number, _range_text, _scale, _show, _specular, _vector, _warn,
 )
-from .files import _image_file, _load_meshes, _meshes_module, _procedural_module
+from .files import (_image_file, _load_meshes, _meshes_module, _procedural_module,
+                    _textures_module)
 from .model import (
     Animation, BumpMapSpec, Camera, DEFAULT_DETAIL_FILTER, DEFAULT_FILTER, ImageSpec, Light,
     Material, MAX_FRAMES, MAX_IMAGE_SIZE, MAX_SAMPLES, NormalMapSpec, PHONG_MAP_SIZES,
@@ -379,8 +380,12 @@ def _texture(node, path, base_dir, procedural=True, colour=False):
     if procedural and _is_procedural(node):
         return _procedural(node, path, {}, "texture")[0]
     extra = _COLOUR_TEXTURE_KEYS if colour else {}
-    return TextureSpec(**_texture_fields(node, path, base_dir, "a texture", extra,
+    spec = TextureSpec(**_texture_fields(node, path, base_dir, "a texture", extra,
                                          DEFAULT_FILTER))
+    if spec.alpha and not _textures_module().has_alpha(spec.image):
+        _warn(_join(path, "alpha"), "the image has no alpha channel: its alpha is 1 "
+              "everywhere")
+    return spec
 
 
 #: The keys a normal map takes besides those of every image map.
