@@ -225,6 +225,7 @@ TEXTURE_UNITS = {"u_texture": 0, "u_spec_map": 1, "u_normal_map": 2, "u_bump_map
 
 _FRAGMENT = """
 layout(location = 0) out vec4 out_colour;   // float32 target: no clamping here
+uniform float u_opacity;   // the alpha that GL's blending reads (transparent draws)
 #if defined(MODE_FLAT)
 // D and S of each face in drawing order; gl_PrimitiveID counts from 0 in each draw call.
 struct FaceLight { vec4 d; vec4 s; };
@@ -348,7 +349,7 @@ void main() {
 #if SPEC_MAP
     s *= texture(u_spec_map, v_uv * u_spec_map_scale).rgb;
 #endif
-    out_colour = vec4(d + s, 1.0);
+    out_colour = vec4(d + s, u_opacity);
 }
 """
 
@@ -722,6 +723,13 @@ class GLRenderer:
             eye_depth = -(centroid @ view[2, :3] + view[2, 3])
             order = np.argsort(-eye_depth, kind="stable")
             faces, face_mat = faces[order], face_mat[order]
+        elif materials[:, shading.MAT_BLEND].any():
+            # Transparency: opaque faces first, then the transparent ones farthest first,
+            # the pipeline's order; drawn with GL's blending (SRC_ALPHA,
+            # ONE_MINUS_SRC_ALPHA) and no depth writes. Opacity per material only: no
+            # texture alpha or alpha cutoff here.
+            order = pipeline.transparent_last(scene, faces, face_mat, pos, view)
+            faces, face_mat = faces[order], face_mat[order]
         modes = materials[face_mat, shading.MAT_MODE].astype(np.int64)
         face_light = np.zeros((max(len(faces), 1), 8), np.float32)   # D (vec4), S (vec4)
         is_flat = modes == shading.FLAT
@@ -785,6 +793,7 @@ class GLRenderer:
                        "u_ka": f4(m[shading.MAT_AMBIENT:shading.MAT_AMBIENT + 3]),
                        "u_ks": f4(m[shading.MAT_SPECULAR:shading.MAT_SPECULAR + 3]),
                        "u_shininess": f4([m[shading.MAT_SHININESS]]),
+                       "u_opacity": f4([m[shading.MAT_OPACITY]]),
                        "u_face_base": np.array([a], np.int32).tobytes(), **mm.uniforms}
                 run = {name: data for name, data in run.items() if name in prog}
                 bound = []
@@ -795,7 +804,8 @@ class GLRenderer:
                         gl_textures[tex_map.key] = own(
                             self.texture(tex_map.levels, tex_map.filter, tex_map.wrap))
                     bound.append((TEXTURE_UNITS[name], gl_textures[tex_map.key]))
-                draws.append((prog, vaos[key], run, bound, 3 * int(a), 3 * int(b - a)))
+                draws.append((prog, vaos[key], run, bound, 3 * int(a), 3 * int(b - a),
+                              bool(m[shading.MAT_BLEND])))
 
             colour = own(ctx.renderbuffer((bw, bh), components=4, dtype=dtype))
             depth = own(self._depth_buffer((bw, bh)))
@@ -816,14 +826,22 @@ class GLRenderer:
             ctx.front_face = "cw"
             background = [float(c) for c in scene.image.background]
 
+            ctx.blend_func = mgl.SRC_ALPHA, mgl.ONE_MINUS_SRC_ALPHA
+
             def frame():
                 fbo.clear(*background, 1.0, depth=1.0)
-                for prog, vao, run, bound, first, count in draws:
+                for prog, vao, run, bound, first, count, blended in draws:
+                    if blended:
+                        ctx.enable(mgl.BLEND)
+                    else:
+                        ctx.disable(mgl.BLEND)
+                    ctx.depth_mask = not blended
                     for name, data in run.items():
                         prog[name].write(data)
                     for unit, tex in bound:
                         tex.use(location=unit)
                     vao.render(mgl.TRIANGLES, vertices=count, first=first)
+                ctx.depth_mask = True
                 ctx.finish()
 
             frame()

@@ -273,3 +273,13 @@ def test_alpha_on_an_image_without_alpha_warns(tmp_path):
     assert any("texture.alpha: the image has no alpha channel" in w for w in plain.warnings)
     assert not scene([square(0.0, RED, texture={"image": "rgba.png", "alpha": True})],
                      tmp_path).warnings
+
+
+def test_glass_agrees_with_opengl(gl, tmp_path):
+    # The glass example, small: GL (llvmpipe, RGBA32F) blends with SRC_ALPHA,
+    # ONE_MINUS_SRC_ALPHA in float, in the same order (benchmarks/opengl.py).
+    from conftest import SCENES, assert_agrees_with_gl
+
+    path = SCENES / "transparency_glass.yaml"
+    glass = renderer.load_scene(path, ["image.width=320", "image.height=240"])
+    assert_agrees_with_gl(renderer.render(glass), gl.render(glass), "glass", tmp_path)
