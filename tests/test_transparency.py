@@ -283,3 +283,50 @@ def test_glass_agrees_with_opengl(gl, tmp_path):
     path = SCENES / "transparency_glass.yaml"
     glass = renderer.load_scene(path, ["image.width=320", "image.height=240"])
     assert_agrees_with_gl(renderer.render(glass), gl.render(glass), "glass", tmp_path)
+
+
+def test_visibility_alpha_test_cuts_where_the_colour_kernel_does(tmp_path):
+    # The call a shadow map (or an output buffer) of alpha-cut materials makes: the
+    # geometry stage with the UVs as the one attribute, perspective-correct, then the
+    # visibility kernel's alpha-test variant. Seen from the camera, with leaves alone
+    # over a background no leaf texel has, it covers exactly the pixels the colour
+    # render draws: same fill rule, same uv arithmetic, same texel.
+    from renderer import geometry, pipeline, transforms
+    from renderer.raster import visibility
+
+    from conftest import SCENES
+
+    leaves = renderer.load_scene(
+        SCENES / "transparency_leaves.yaml",
+        ["image.width=160", "image.height=120", "image.background=[1, 0, 1]",
+         "lights=[{type: ambient, color: [1, 1, 1]}]"])
+    leaves.objects = [o for o in leaves.objects if o.material.alpha_cutoff is not None]
+    image = renderer.render(leaves)
+    drawn = ~np.all(image == [255, 0, 255], axis=2)
+
+    w, h = leaves.image.width, leaves.image.height
+    cam = leaves.camera
+    view = transforms.look_at(cam.eye, cam.target, cam.up)
+    mvp = transforms.projection_matrix(cam, w / h) @ view
+    materials = pipeline._material_table(leaves)
+    pack, _ = pipeline._texture_pack(leaves, materials, np.ascontiguousarray(view[:3, :3]),
+                                     np.ones(3), np.zeros((0, 6)))
+    pos, _, uvs, _, _, faces, face_mat = pipeline._gather(leaves)
+    nv = pos.shape[0]
+    clip, codes, ndc = np.empty((nv, 4)), np.empty(nv, np.int32), np.empty((nv, 2))
+    geometry.project_and_code(pos, mvp, 0, nv, clip, codes, ndc)
+    zeros3 = np.zeros(3)
+    tris, _, tri_mat, new_clip, new_uv, _ = geometry.cull_and_clip(
+        clip, uvs, faces, face_mat, np.arange(len(faces), dtype=np.int64), pos, materials,
+        geometry.CULL_NONE, zeros3, zeros3, False, zeros3, np.zeros((0, 6)),
+        np.zeros((0, 9)), False, None, 1, codes, ndc, has_const=False,
+        order_is_faces=True)
+    allclip = np.concatenate([clip, new_clip])
+    alluv = np.concatenate([uvs, new_uv])
+    screen, suv = np.empty((len(allclip), 4)), np.empty((len(allclip), 2))
+    geometry.screen_vertices(allclip, alluv, w, h, True, 0, len(allclip), screen, suv)
+    depth, _ = visibility.draw(screen, tris, w, h, ids=False, alpha=visibility.AlphaTest(
+        suv, tri_mat, materials, pack.arrays))
+    covered = np.isfinite(depth)
+    assert covered.sum() > 0.05 * covered.size
+    assert np.array_equal(covered, drawn), np.argwhere(covered != drawn)[:5]
