@@ -330,3 +330,23 @@ def test_visibility_alpha_test_cuts_where_the_colour_kernel_does(tmp_path):
     covered = np.isfinite(depth)
     assert covered.sum() > 0.05 * covered.size
     assert np.array_equal(covered, drawn), np.argwhere(covered != drawn)[:5]
+
+
+def test_clipped_panes_keep_the_drawing_order():
+    # A pane far larger than the guard band is clipped into a fan; it is the nearer
+    # one, listed first: its pieces must still be drawn after the farther pane.
+    image = renderer.render(scene([square(1.0, BLUE, size=1e5, opacity=0.6),
+                                   square(0.0, RED, size=1.0, opacity=0.5),
+                                   square(-1.0, GREY, size=1.6)]))
+    assert_pixel(image, 16, 16, blend((RED, 0.5), (BLUE, 0.6), dst=GREY))
+    assert_pixel(image, 0, 0, blend((BLUE, 0.6)))
+
+
+def test_the_same_image_for_any_thread_count():
+    from conftest import SCENES
+
+    glass = renderer.load_scene(SCENES / "transparency_glass.yaml",
+                                ["image.width=200", "image.height=150", "render.samples=2"])
+    one = renderer.render(glass, threads=1)
+    assert np.array_equal(one, renderer.render(glass, threads=2))
+    assert np.array_equal(one, renderer.render(glass, threads=3))
