@@ -3,18 +3,8 @@
 Texture space is SCENE_FORMAT.md's (OpenGL's): u runs left to right, v bottom to top,
 v = 0 is the image's last row, and texel (i, j) of a W x H level has its centre at
 ((i + 0.5) / W, (j + 0.5) / H). Texel values are the file's 8-bit values / 255 (16-bit
-grey / 65535), with no sRGB decoding; alpha is dropped, unless the scene asks for it.
-
-Alpha (a colour texture with ``alpha: true``): the texture becomes two of the pack, the
-colour premultiplied by alpha (r a, g a, b a) and its alpha map (a in all three
-channels, so that it is filtered by the very samplers, levels and weights of the
-colour). The kernels divide the filtered colour by the filtered alpha: a filtered texel
-is then the alpha-weighted mean of the texels it covers, so that the colour of fully
-transparent texels (often black or white in a file, never seen) does not bleed into
-the edge of a cut-out or a pane (no dark fringe around a leaf, magnified or minified),
-and mipmaps of colour and alpha are box filters of the same texels. At a texel centre
-(nearest, or bilinear at the centre) it is that texel's colour and alpha. Textures
-without alpha are unchanged (three channels, shared with every other use of the file).
+grey / 65535), with no sRGB decoding unless asked (below); alpha is dropped, unless the
+scene asks for it (below).
 
 Texel selection follows the OpenGL 4.6 core specification, section 8.14.2 ("Coordinate
 Wrapping and Texel Selection"), and level-of-detail selection section 8.14.1:
@@ -31,6 +21,24 @@ Wrapping and Texel Selection"), and level-of-detail selection section 8.14.1:
 Wrap modes are GL_REPEAT, GL_CLAMP_TO_EDGE and GL_MIRRORED_REPEAT, applied to integer
 texel indices. Coordinates are worked in float64 and never reduced "mod 1" before the
 floor: u = 1e6 + f selects exactly the texels and weights that f does.
+
+With ``image.color_space: srgb`` a colour texture (``texture``, ``matcap``) is decoded
+from sRGB to linear (:func:`srgb_to_linear`) right after reading, before any filtering:
+its mipmaps are built from linear texels. Normal, bump and specular maps are data and
+are never decoded; an alpha channel, where there is one, is never decoded. The cache
+keeps the two decodings of one file apart.
+
+Alpha (a colour texture with ``alpha: true``): the texture becomes two of the pack, the
+colour premultiplied by alpha (r a, g a, b a; after the sRGB decoding, in linear light)
+and its alpha map (a in all three channels, so that it is filtered by the very
+samplers, levels and weights of the colour). The kernels divide the filtered colour by
+the filtered alpha: a filtered texel is then the alpha-weighted mean of the texels it
+covers, so that the colour of fully transparent texels (often black or white in a
+file, never seen) does not bleed into the edge of a cut-out or a pane (no dark fringe
+around a leaf, magnified or minified), and mipmaps of colour and alpha are box filters
+of the same texels. At a texel centre (nearest, or bilinear at the centre) it is that
+texel's colour and alpha. Textures without alpha are unchanged (three channels, shared
+with every other use of the file).
 
 Textures travel to the kernels as one :class:`TexturePack` of four flat arrays (see
 :func:`pack`), which every compiled function takes explicitly, in this order:
@@ -223,6 +231,19 @@ def load_image(path, alpha=False):
     return np.ascontiguousarray(rgb[::-1])
 
 
+def srgb_to_linear(texels):
+    """sRGB-encoded texel values in [0, 1] decoded to linear light (IEC 61966-2-1):
+    c / 12.92 for c <= 0.04045, else ((c + 0.055) / 1.055)^2.4; computed in float64 and
+    returned as float32 of the same shape. Only the first three channels are decoded;
+    a fourth (alpha) is kept as it is."""
+    texels = np.asarray(texels)
+    c = texels[..., :3].astype(np.float64)
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    out = texels.astype(np.float32, copy=True)
+    out[..., :3] = linear
+    return np.ascontiguousarray(out)
+
+
 # --------------------------------------------------------------------------- mipmaps
 
 
@@ -383,8 +404,10 @@ def make_texture(image, filter="trilinear", wrap="repeat", scale=(1.0, 1.0), nam
                    scale=_scale(scale, name), name=str(name))
 
 
-# Decoded images and pyramids, keyed by (resolved path, mtime_ns, size, need_mips). An
-# entry's arrays are read-only, so textures sharing them cannot alter one another.
+# Decoded images and pyramids, keyed by (resolved path, mtime_ns, size, need_mips,
+# srgb): an sRGB-decoded file is an entry of its own, never shared with its data
+# reading. An entry's arrays are read-only, so textures sharing them cannot alter one
+# another.
 _CACHE = {}
 _CACHE_LOCK = threading.Lock()
 
@@ -416,24 +439,15 @@ def receive(shipped):
         _SHIPPED.update(shipped)
 
 
-def _cached_levels(path, need_mips):
-    """The levels of the image at ``path``: level 0 alone, or the pyramid, decoded once
-    per (resolved path, modification time, size)."""
-    name = os.fspath(path)
+def _source_key(name):
+    """(cache key prefix, shipped level 0 or None) of image ``name``: a shipped copy is
+    keyed by itself, a file by (resolved path, modification time, size)."""
     shipped = _SHIPPED.get(name)
     if shipped is not None:
-        key = ("shipped", name, id(shipped), bool(need_mips))
-        with _CACHE_LOCK:
-            hit = _CACHE.get(key)
-        if hit is None:
-            if shipped.shape[2] == 4:   # shipped with alpha (see ship): the colour
-                shipped = np.ascontiguousarray(shipped[:, :, :3])
-            hit = tuple(build_mipmaps(shipped)) if need_mips else (shipped,)
-            for level in hit:
-                level.setflags(write=False)
-            with _CACHE_LOCK:
-                _CACHE[key] = hit
-        return hit
+        key = ("shipped", name, id(shipped))
+        if shipped.shape[2] == 4:   # shipped with alpha (see ship): the colour
+            shipped = np.ascontiguousarray(shipped[:, :, :3])
+        return key, shipped
     try:
         resolved = str(pathlib.Path(name).resolve())
         info = os.stat(resolved)
@@ -441,50 +455,62 @@ def _cached_levels(path, need_mips):
         raise TextureError(name, "no such file") from exc
     except OSError as exc:
         raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
-    stamp = (info.st_mtime_ns, info.st_size)
-    key = (resolved,) + stamp + (bool(need_mips),)
+    return (resolved, info.st_mtime_ns, info.st_size), None
+
+
+def _cached_levels(path, need_mips, srgb=False):
+    """The levels of the image at ``path``: level 0 alone, or the pyramid, decoded once
+    per (resolved path, modification time, size, srgb); with ``srgb`` level 0 is the
+    data reading's (itself cached) decoded to linear, and the pyramid is built from it."""
+    name = os.fspath(path)
+    prefix, shipped = _source_key(name)
+    key = prefix + (bool(need_mips), bool(srgb))
     with _CACHE_LOCK:
         hit = _CACHE.get(key)
-        other = _CACHE.get((resolved,) + stamp + (not need_mips,))
+        other = _CACHE.get(prefix + (not need_mips, bool(srgb)))
     if hit is not None:
         return hit
-    # The other flavour of the same file saves the decode: its level 0 is this one's.
-    level0 = other[0] if other is not None else load_image(name)
+    # The other flavour of the same reading saves the decode: its level 0 is this one's.
+    if other is not None:
+        level0 = other[0]
+    elif srgb:
+        level0 = srgb_to_linear(_cached_levels(name, False)[0])
+    elif shipped is not None:
+        level0 = shipped
+    else:
+        level0 = load_image(name)
     levels = tuple(build_mipmaps(level0)) if need_mips else (level0,)
     for level in levels:
         level.setflags(write=False)
     with _CACHE_LOCK:
-        # Entries for older versions of this file are dead: drop them.
-        for old in [k for k in _CACHE if k[0] == resolved and k[1:3] != stamp]:
-            del _CACHE[old]
+        if shipped is None:
+            # Entries for older versions of this file are dead: drop them.
+            for old in [k for k in _CACHE if k[0] == prefix[0] and k[1:3] != prefix[1:3]]:
+                del _CACHE[old]
         _CACHE[key] = levels
     return levels
 
 
-def _cached_alpha_levels(path, need_mips):
+def _cached_alpha_levels(path, need_mips, srgb=False):
     """(premultiplied colour levels, alpha levels) of the image at ``path`` (see
-    Texture.alpha), decoded with its alpha channel once per (resolved path,
-    modification time, size), as :func:`_cached_levels` keeps the colour alone."""
+    Texture.alpha), decoded with its alpha channel once per (resolved path, modification
+    time, size, srgb), as :func:`_cached_levels` keeps the colour alone; with ``srgb``
+    the colour is decoded to linear before it is premultiplied (alpha never is)."""
     name = os.fspath(path)
-    shipped = _SHIPPED.get(name)
-    if shipped is not None and shipped.shape[2] == 4:
-        key = ("shipped", name, id(shipped), bool(need_mips), "alpha")
-        decode = lambda: shipped  # noqa: E731
-    else:
-        try:
-            resolved = str(pathlib.Path(name).resolve())
-            info = os.stat(resolved)
-        except FileNotFoundError as exc:
-            raise TextureError(name, "no such file") from exc
-        except OSError as exc:
-            raise TextureError(name, f"cannot read image: {_reason(exc)}") from exc
-        key = (resolved, info.st_mtime_ns, info.st_size, bool(need_mips), "alpha")
-        decode = lambda: load_image(name, alpha=True)  # noqa: E731
+    prefix, _ = _source_key(name)
+    key = prefix + (bool(need_mips), bool(srgb), "alpha")
     with _CACHE_LOCK:
         hit = _CACHE.get(key)
     if hit is not None:
         return hit
-    colour, alpha = premultiplied(decode())
+    shipped = _SHIPPED.get(name)
+    if shipped is not None and shipped.shape[2] == 4:
+        rgba = shipped
+    else:
+        rgba = load_image(name, alpha=True)
+    if srgb:
+        rgba = srgb_to_linear(rgba)
+    colour, alpha = premultiplied(rgba)
     build = build_mipmaps if need_mips else (lambda level: [level])
     hit = (tuple(build(colour)), tuple(build(alpha)))
     for levels in hit:
@@ -512,9 +538,12 @@ def preload(path):
     _cached_levels(path, False)
 
 
-def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1), alpha=False):
-    """Load an image file as a :class:`Texture` (with ``alpha``, its colour premultiplied
-    and its alpha map: see Texture.alpha).
+def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1), srgb=False,
+                 alpha=False):
+    """Load an image file as a :class:`Texture`; ``srgb``: a colour texture of an srgb
+    scene, its texels decoded from sRGB to linear before filtering and mipmapping;
+    ``alpha``: its colour premultiplied by its alpha, with its alpha map (see
+    Texture.alpha).
 
     Parameters
     ----------
@@ -528,7 +557,7 @@ def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1), alpha=Fa
         image four times across the UV square).
 
     The decoded image (and its pyramid) is cached in-process by (resolved path,
-    modification time, size, whether mipmaps are needed): a scene that uses one image
+    modification time, size, whether mipmaps are needed, srgb): a scene that uses one image
     twice decodes it once. The level arrays are shared and read-only.
 
     Raises
@@ -542,9 +571,9 @@ def load_texture(path, filter="trilinear", wrap="repeat", scale=(1, 1), alpha=Fa
     wrap_mode = _mode(wrap, WRAP_MODES, "wrap", name)
     scale = _scale(scale, name)
     if alpha:
-        colour, alphas = _cached_alpha_levels(name, filt == FILTER_TRILINEAR)
+        colour, alphas = _cached_alpha_levels(name, filt == FILTER_TRILINEAR, srgb)
         return _alpha_pair(colour, alphas, wrap_mode, filt, scale, name)
-    levels = _cached_levels(name, filt == FILTER_TRILINEAR)
+    levels = _cached_levels(name, filt == FILTER_TRILINEAR, srgb)
     return Texture(levels=list(levels), wrap=wrap_mode, filter=filt, scale=scale, name=name)
 
 
