@@ -306,8 +306,8 @@ def test_visibility_alpha_test_cuts_where_the_colour_kernel_does(tmp_path):
 
     w, h = leaves.image.width, leaves.image.height
     cam = leaves.camera
-    view = transforms.look_at(cam.eye, cam.target, cam.up)
-    mvp = transforms.projection_matrix(cam, w / h) @ view
+    view, proj, _, _ = transforms.camera_matrices(cam, w, h)
+    mvp = proj @ view
     materials = pipeline._material_table(leaves)
     pack, _ = pipeline._texture_pack(leaves, materials, np.ascontiguousarray(view[:3, :3]),
                                      np.ones(3), np.zeros((0, 6)))
