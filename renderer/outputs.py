@@ -299,7 +299,8 @@ def _rows(pool, threads, height, work):
 
 def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, materials,
             pack, proc, colour, samples, screen, tris, tri_mat, cull, eye, view_dir, ortho,
-            ambient, dirlights, ptlights, zbuffer, pool, threads, seconds=None, empty=None):
+            ambient, dirlights, ptlights, zbuffer, pool, threads, seconds=None, empty=None,
+            alpha_test=False):
     """Every output in ``names`` but ``color``: a dict name -> array; the time of each
     part goes into ``seconds`` (a dict) when given. ``empty(name, shape, dtype)`` gives
     the scratch arrays (a Workspace's: renderer/workspace.py); the returned arrays are
@@ -309,6 +310,10 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
     ``ndc`` and ``order`` (the drawing order), ``gathered`` (_gather's pos, nrm, uvs,
     tans, vert_mat, faces, face_mat), ``colour`` (the sample buffer), and ``screen``,
     ``tris`` and ``tri_mat`` at the sample grid; ``flags`` is variants.OutputFlags.
+    With ``alpha_test`` (the scene has a material with alpha_cutoff) the visibility
+    passes discard what the colour kernel's alpha test discards, so a leaf's cut-away
+    texels are neither in its object_id, depth and normal nor in its alpha; a
+    transparent surface stays the visible one there (see _cut_pass).
     """
     width, height = scene.image.width, scene.image.height
     s = samples
@@ -341,7 +346,9 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
             threads, scratch("outputs"))
         lap("geometry")
         zw, ids = visibility.draw(pscreen, ptris, width, height, zbuffer=zbuffer,
-                                  pool=pool, threads=threads, empty=scratch("outputs"))
+                                  pool=pool, threads=threads, empty=scratch("outputs"),
+                                  alpha=_cut_pass(alpha_test, pscreen, pattrs, ptri_mat,
+                                                  materials, pack))
         lap("visibility")
     if need_pixels:
         depth = np.empty((height, width), np.float32)
@@ -369,17 +376,42 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
                             for obj in scene.objects], np.float64)
         if s == 1:
             sample_ids, sample_mat = ids, ptri_mat
-        else:   # the colour render's own triangles at the sample grid
+        elif not alpha_test:   # the colour render's own triangles at the sample grid
             _, sample_ids = visibility.draw(screen, tris, width * s, height * s,
                                             zbuffer=zbuffer, pool=pool, threads=threads,
                                             empty=scratch("outputs samples"))
             sample_mat = tri_mat
+        else:   # the same triangles with texture coordinates, for the alpha test
+            sscreen, stris, sample_mat, sattrs = _pixel_geometry(
+                flags, width * s, height * s, clip, codes, ndc, order, gathered, opos,
+                materials, cull, eye, view_dir, ortho, ambient, dirlights, ptlights,
+                zbuffer, pool, threads, scratch("outputs samples"))
+            _, sample_ids = visibility.draw(
+                sscreen, stris, width * s, height * s, zbuffer=zbuffer, pool=pool,
+                threads=threads, empty=scratch("outputs samples"),
+                alpha=_cut_pass(True, sscreen, sattrs, sample_mat, materials, pack))
         alpha = np.empty((height, width), np.float32)
         _rows(pool, threads, height,
               lambda j0, j1: coverage(sample_ids, sample_mat, opacity, s, alpha, j0, j1))
         out["alpha"] = alpha
         lap("alpha")
     return out
+
+
+def _cut_pass(alpha_test, screen, attrs, tri_mat, materials, pack):
+    """The visibility pass's AlphaTest for a scene with alpha-cut materials, or None.
+
+    The texture coordinates go in times q, as the colour kernel interpolates them. The
+    material table is a copy with no material marked transparent: the alpha-test
+    variant skips transparent triangles (as a shadow map must), but in the outputs a
+    transparent surface is still the one a pixel shows.
+    """
+    if not alpha_test:
+        return None
+    suv = np.ascontiguousarray(attrs[:, COL_UV:COL_UV + 2] * screen[:, 3:4])
+    table = materials.copy()
+    table[:, shading.MAT_BLEND] = 0.0
+    return visibility.AlphaTest(suv, tri_mat, table, pack.arrays)
 
 
 def _extra_columns(flags):

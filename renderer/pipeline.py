@@ -447,7 +447,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
             order, (pos, nrm, uvs, tans, vert_mat, faces, face_mat), opos, materials, pack,
             proc, colour, s, screen, tris, tri_mat, geometry.CULL_MODES[scene.render.cull],
             eye, view_dir, ortho, ambient, dirlights, ptlights, variant.zbuffer, pool,
-            threads, parts, ws.empty))
+            threads, parts, ws.empty, alpha_test=variant.alpha_test))
         seconds["outputs"] = time.perf_counter() - t4
         seconds.update(parts)
     return image, counters, counts, seconds

@@ -536,3 +536,29 @@ def test_linear_is_before_exposure_tone_map_and_encoding():
     b = renderer.render(graded, outputs=("color", "linear"))
     assert np.array_equal(a["linear"], b["linear"])
     assert not np.array_equal(a["color"], b["color"])
+
+
+def test_alpha_cut_texels_are_not_in_the_masks_or_the_alpha():
+    # The leaves example: a leaf's cut-away texels show the sky in the colour image, so
+    # they must have no object_id there and no coverage in alpha.
+    from conftest import SCENES
+    from renderer.scene import load_scene
+    scene = load_scene(str(SCENES / "transparency_leaves.yaml"))
+    scene.image.width, scene.image.height = 160, 120
+    out = renderer.render(scene, outputs=("color", "object_id", "depth", "alpha"))
+    sky = np.round(255 * np.asarray(scene.image.background)).astype(np.uint8)
+    is_sky = np.all(out["color"] == sky, axis=2)
+    drawn = out["object_id"] >= 0
+    assert drawn.sum() > 1000 and is_sky.sum() > 1000
+    # No cut-away texel counts as drawn; a drawn pixel of exactly the sky colour would
+    # be a coincidence of shading, so the agreement is exact.
+    assert np.array_equal(drawn, ~is_sky)
+    assert np.array_equal(np.isinf(out["depth"]), is_sky)
+    assert np.array_equal(out["alpha"] > 0, drawn)
+    # With 2 x 2 samples a pixel is exactly the sky colour where no sample is drawn:
+    # there, and only there, alpha is 0; cut edges give partial coverage.
+    scene.render.samples = 2
+    out = renderer.render(scene, outputs=("color", "alpha"))
+    is_sky = np.all(out["color"] == sky, axis=2)
+    assert np.array_equal(out["alpha"] == 0, is_sky)
+    assert ((out["alpha"] > 0) & (out["alpha"] < 1)).sum() > 100
