@@ -112,18 +112,18 @@ _P = np.array(PERMUTATION * 2, dtype=np.int64)
 _P.setflags(write=False)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _fade(t):
     """6t^5 - 15t^4 + 10t^3, as the reference writes it."""
     return t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _lerp(t, a, b):
     return a + t * (b - a)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _grad(hash, x, y, z):
     """The reference's grad: the low 4 bits of ``hash`` pick one of 12 gradient
     directions (4 repeated) and return its dot product with (x, y, z)."""
@@ -133,7 +133,7 @@ def _grad(hash, x, y, z):
     return (u if (h & 1) == 0 else -u) + (v if (h & 2) == 0 else -v)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _cell(f):
     """``(int)f & 255`` for an integral float64 f, exactly, for every finite f.
 
@@ -185,7 +185,7 @@ def noise3(x, y, z):
                                       _grad(_P[BB + 1], x - 1.0, y - 1.0, z - 1.0))))
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _fractal(x, y, z, n, absolute):
     """sum over o < n of g(2^o p) / 2^o with g = noise (or |noise| when ``absolute``);
     2^o is built by doubling, so 2^o p and the division are exact."""
@@ -509,7 +509,7 @@ def pack_table(patterns):
 # --------------------------------------------------------------------------- device functions
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _value(pattern, scale, ox, oy, oz, ax, ay, az, a, b, n, x, y, z):
     """The pattern's scalar t at object-space (x, y, z), from its unpacked parameters
     (no arrays: the noise is called at one site, whatever the pattern)."""
@@ -540,7 +540,7 @@ def _value(pattern, scale, ox, oy, oz, ax, ay, az, a, b, n, x, y, z):
     return 0.0
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _header(row):
     """Slots 0 to 10 of ``row`` as (pattern, scale, ox, oy, oz, ax, ay, az, a, b, n)."""
     return (np.int64(row[SLOT_PATTERN]), row[SLOT_SCALE],
@@ -549,7 +549,7 @@ def _header(row):
             row[SLOT_A], row[SLOT_B], np.int64(row[SLOT_OCTAVES]))
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _stops(row):
     """The stop count and the MAX_STOPS stops (t, r, g, b, t, ...) of ``row`` as a tuple
     of 4 MAX_STOPS floats: read on one straight path, then looped over as scalars."""
@@ -565,7 +565,7 @@ def _stops(row):
             row[o + 28], row[o + 29], row[o + 30], row[o + 31])
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _header_at(table, k):
     """:func:`_header` of row k of a 2-D table, read in place (no row view is made)."""
     return (np.int64(table[k, SLOT_PATTERN]), table[k, SLOT_SCALE],
@@ -574,7 +574,7 @@ def _header_at(table, k):
             table[k, SLOT_A], table[k, SLOT_B], np.int64(table[k, SLOT_OCTAVES]))
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _stops_at(table, k):
     """:func:`_stops` of row k of a 2-D table, read in place."""
     o = SLOT_STOPS
@@ -589,7 +589,7 @@ def _stops_at(table, k):
             table[k, o + 28], table[k, o + 29], table[k, o + 30], table[k, o + 31])
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _map(t, n, stops):
     """The colour map of ``n`` ``stops`` (see :func:`_stops`) at t (see :func:`colour_map`)."""
     t0 = stops[0]
@@ -685,7 +685,7 @@ def height_gradient_at(table, k, x, y, z):
     return _gradient(pattern, scale, ox, oy, oz, ax, ay, az, a, b, n, x, y, z)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _gradient(pattern, scale, ox, oy, oz, ax, ay, az, a, b, n, x, y, z):
     """The central differences of :func:`height_gradient`, from the unpacked row."""
     h = GRADIENT_STEP / scale if scale > 0.0 else 0.0

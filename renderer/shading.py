@@ -113,7 +113,7 @@ def light_tables(lights):
             np.array(points, dtype=np.float64).reshape(-1, 9))
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def normalize3(x, y, z):
     """(x, y, z) scaled to unit length; a vector shorter than MIN_NORMAL_LENGTH gives 0."""
     n = math.sqrt(x * x + y * y + z * z)
@@ -129,13 +129,13 @@ def normalize3(x, y, z):
 MAX_WHOLE_SHININESS = 1024.0
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _whole(shininess):
     """Whether ``shininess`` is raised by repeated squaring (see MAX_WHOLE_SHININESS)."""
     return 1.0 <= shininess <= MAX_WHOLE_SHININESS and shininess == np.floor(shininess)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def _whole_power(x, n):
     """x^n for a whole n >= 1 by repeated squaring, low bit first: the products that
     light_span's passes make, in the same order."""
@@ -160,7 +160,7 @@ def specular_power(x, shininess):
     return x ** shininess
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular):
     """Diffuse factor max(N.L, 0) and specular factor max(R.V, 0)^shininess of one light."""
     ndl = nx * lx + ny * ly + nz * lz
@@ -364,7 +364,7 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
                 span[rd + 5, k] += cb * ksb * s
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def view_vector(px, py, pz, eye, view_dir, ortho):
     """Unit vector toward the eye: constant ``view_dir`` for orthographic cameras."""
     if ortho:

@@ -663,7 +663,7 @@ def wrap_index(i, n, mode):
     return r
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _reduce(x, n, mode):
     """Texel-space coordinate x (float64) made safe to floor into an int64 without
     changing the texels or weights it selects under WRAP_* ``mode`` for size n.
@@ -684,13 +684,13 @@ def _reduce(x, n, mode):
     return r
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _nearest_axis(x, n, mode):
     """The wrapped texel index floor(x) of texel-space coordinate x = u n (nearest)."""
     return wrap_index(np.int64(math.floor(_reduce(x, n, mode))), n, mode)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _linear_axis(x, n, mode):
     """Bilinear taps along one axis at x = u n - 1/2: (i0, i0 + 1) wrapped
     independently, and the weight alpha = frac(x) of the second."""
@@ -731,7 +731,7 @@ def fetch(texels, levels, level_row, i, j):
     return float(texels[k, 0]), float(texels[k, 1]), float(texels[k, 2])
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _filter_level(texels, levels, row, mode, linear, u, v):
     """Nearest (``linear`` False) or bilinear sample of the level in row ``row`` of
     ``levels`` at scaled (u, v), wrap ``mode``. Returns (r, g, b) float64.
@@ -762,7 +762,7 @@ def _filter_level(texels, levels, row, mode, linear, u, v):
             w00 * b00 + w10 * b10 + w01 * b01 + w11 * b11)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _level_row(textures, t, level):
     """Row in ``levels`` of mip level ``level`` of texture t (clamped to its levels)."""
     last = textures[t, TEX_N_LEVELS] - 1
@@ -792,7 +792,7 @@ def sample_bilinear(texels, levels, textures, scales, t, level, u, v):
                          textures[t, TEX_WRAP], True, u, v)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _rho2(w, h, dudx, dvdx, dudy, dvdy):
     """rho^2: the larger squared footprint length, in texels of a w x h level 0."""
     ax = w * dudx
@@ -802,14 +802,14 @@ def _rho2(w, h, dudx, dvdx, dudy, dvdy):
     return max(ax * ax + ay * ay, bx * bx + by * by)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _rho2_in_range(rho2):
     """Whether lambda = log2(rho^2) / 2 may be taken from rho^2 (no overflow or
     underflow in forming it, and not NaN)."""
     return MIN_LOD_RHO2 < rho2 < MAX_LOD_RHO2
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _lambda(w, h, dudx, dvdx, dudy, dvdy):
     """lambda = log2(rho) for a w x h level 0 and derivatives of scaled coordinates;
     LOD_MIN where rho is 0 or NaN. rho^2 is used where it neither overflows nor
@@ -823,7 +823,7 @@ def _lambda(w, h, dudx, dvdx, dudy, dvdy):
     return LOD_MIN
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _lod_inputs(levels, textures, scales, t):
     """What the level of detail of texture t takes besides the derivatives: its number
     of levels, its scale (su, sv) and the size (w0, h0) of its level 0, as floats."""
@@ -845,7 +845,7 @@ def lod(texels, levels, textures, scales, t, dudx, dvdx, dudy, dvdy):
     return _lambda(w0, h0, dudx * su, dvdx * sv, dudy * su, dvdy * sv)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _mip_levels(lam, count):
     """GL_LINEAR_MIPMAP_LINEAR's choice for lambda ``lam`` and ``count`` levels: (lower
     level, weight of the next one). lambda <= 0 magnifies: (0, 0); lambda >= the last

@@ -18,7 +18,7 @@ _EPS = 1.1102230246251565e-16      # 2^-53
 _ERRBOUND = (3.0 + 16.0 * _EPS) * _EPS  # Shewchuk's ccwerrboundA
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _two_sum(a, b):
     x = a + b
     bv = x - a
@@ -26,7 +26,7 @@ def _two_sum(a, b):
     return x, (a - av) + (b - bv)
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _split(a):
     c = _SPLITTER * a
     big = c - a
@@ -34,7 +34,7 @@ def _split(a):
     return hi, a - hi
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _two_product(a, b):
     x = a * b
     ahi, alo = _split(a)

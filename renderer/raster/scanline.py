@@ -161,7 +161,7 @@ def span_rows(layout):
                     pixel_range=rows(layout.pixel_range), size=at, **scratch)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _kind(mode):
     """The triangle kind (KIND_*) of a shading mode."""
     if mode == GOURAUD:
@@ -171,7 +171,7 @@ def _kind(mode):
     return KIND_CONST
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def first_centre_at_or_after(v):
     """The smallest integer n with n + 0.5 >= v: the first pixel row (or column) whose
     centre is not before coordinate v. ceil(v - 0.5) up to its rounding, then made exact
@@ -204,7 +204,7 @@ def clear_band(b, colour, depth, background, zbuffer):
                 drow[i] = np.inf
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dvdy, ox, oy,
                    oz, texels, levels, tex_table, tex_scales, proc, normal_map, bump_map,
                    tangent):
@@ -259,7 +259,7 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
                               nz - k * (hu * tz + hv * bz))
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales):
     """D and S of a phong map or matcap: one lookup at the view-space normal.
 
@@ -308,7 +308,7 @@ def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales)
 # ------------------------------------------------------------------ triangle setup
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def sort_by_y(ia, ya, ib, yb, ic, yc):
     """The vertex indices sorted by their y: a on top, c at the bottom."""
     if yb < ya:
@@ -322,7 +322,7 @@ def sort_by_y(ia, ya, ib, yb, ic, yc):
     return ia, ib, ic
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def plane_gradient(va, vb, vc, e1x, e1y, e2x, e2y, inv):
     """Triangle setup of one interpolant: its gradients (d/dx, d/dy) over the screen from
     its values at the vertices a, b, c; e1 = b - a, e2 = c - a, inv = 1 / (e1 x e2)."""
@@ -333,7 +333,7 @@ def plane_gradient(va, vb, vc, e1x, e1y, e2x, e2y, inv):
 # ------------------------------------------------------------------ edge walking
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def edge_setup(ax, ay, bx, by, cx, cy, j_first, j_end):
     """The edges: the long one a-c, the short ones a-b (upper) and b-c (lower), each
     started at its first scanline in rows [j_first, j_end), to be stepped by dx/dy.
@@ -356,7 +356,7 @@ def edge_setup(ax, ay, bx, by, cx, cy, j_first, j_end):
     return s_ac, x_ac, j_mid, s_ab, x_ab, s_bc, x_bc
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def span_ends(xl, xr, lpx, lpy, lqx, lqy, rpx, rpy, rqx, rqy, yc, ax, width):
     """[i_first, i_end): the pixels of row centre ``yc`` between the left edge lp-lq
     (walked x ``xl``) and the right edge rp-rq (``xr``).
@@ -391,13 +391,13 @@ def span_ends(xl, xr, lpx, lpy, lqx, lqy, rpx, rpy, rqx, rqy, yc, ax, width):
 # same operations either way.
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def span_offset(span, R, k, i_first, ax):
     """x - x_a at pixel k's centre, into row R.dx."""
     span[R.dx, k] = (i_first + k) + 0.5 - ax
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def depth_test(span, R, k, dflat, d0, z0, dz, vis):
     """Depth test: pixel k's depth z0 + dz (x - x_a) against the z-buffer (flat, from
     index ``d0``), kept where nearer; vis[k] says whether."""
@@ -408,7 +408,7 @@ def depth_test(span, R, k, dflat, d0, z0, dz, vis):
     dflat[d0 + k] = z if ok else old
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def depth_probe(span, R, k, dflat, d0, z0, dz, vis):
     """The depth test of depth_test without the write: for transparent triangles
     (tested, never written) and alpha-cut ones (written by depth_write once the
@@ -417,25 +417,25 @@ def depth_probe(span, R, k, dflat, d0, z0, dz, vis):
     vis[k] = not z >= dflat[d0 + k]
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def depth_write(span, R, k, dflat, d0, z0, dz):
     """Write pixel k's depth, as depth_test computed it (an alpha-cut fragment kept)."""
     dflat[d0 + k] = z0 + dz * span[R.dx, k]
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def perspective_w(span, R, k, q0, dq):
     """w = 1/q at pixel k, into row R.w (the row holds 1 where nothing is divided)."""
     span[R.w, k] = 1.0 / (q0 + dq * span[R.dx, k])
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def attribute(span, R, r, k, a0, da):
     """Interpolant row r at pixel k: the plane a0 + da (x - x_a), divided by q."""
     span[r, k] = (a0 + da * span[R.dx, k]) * span[R.w, k]
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def uv_derivatives(span, R, k, dux, dvx, duy, dvy, dqx, dqy):
     """du/dx, dv/dx, du/dy, dv/dy at pixel k, into rows R.duv..R.duv+3. u = U / q with
     U = u q and q screen-linear, so by the quotient rule du/dx = (dU/dx - u dq/dx) / q,
@@ -449,7 +449,7 @@ def uv_derivatives(span, R, k, dux, dvx, duy, dvy, dqx, dqy):
     span[R.duv + 3, k] = (dvy - v * dqy) * w
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def uv_gradients(span, R, k, dux, dvx, duy, dvy):
     """The affine texture coordinates' derivatives: the planes' gradients."""
     span[R.duv, k] = dux
@@ -458,7 +458,7 @@ def uv_gradients(span, R, k, dux, dvx, duy, dvy):
     span[R.duv + 3, k] = dvy
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def unit_vector(span, row, k):
     """Rows row..row+2 of pixel k made unit length: shading.normalize3, without its
     branch (a vector shorter than MIN_NORMAL_LENGTH gives 0)."""
@@ -473,7 +473,7 @@ def unit_vector(span, row, k):
     span[row + 2, k] = 0.0 if small else z * inv
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def view_toward(span, R, k, ex, ey, ez, need_pos):
     """The view vector of a perspective camera at pixel k, eye - position (the eye
     itself where lighting needs no position), into rows R.view_vec..+2; unit_vector
@@ -490,7 +490,7 @@ def view_toward(span, R, k, ex, ey, ez, need_pos):
     span[R.view_vec + 2, k] = z
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def view_along(span, R, k, vx, vy, vz):
     """The view vector of an orthographic camera: the view direction, at every pixel."""
     span[R.view_vec, k] = vx
@@ -498,7 +498,7 @@ def view_along(span, R, k, vx, vy, vz):
     span[R.view_vec + 2, k] = vz
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def interpolate_span(span, R, V, n, i_first, ax, zbuf, dflat, d0, vis, interp, lo, hi,
                      need_w, has_uv, lit, view, eye3, view3, ortho, zwrite=True):
     """Span interpolation and depth test of a long span: each stage over the whole span,
@@ -560,7 +560,7 @@ def interpolate_span(span, R, V, n, i_first, ax, zbuf, dflat, d0, vis, interp, l
 # ------------------------------------------------------------------ per pixel
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def pixel_inputs(span, R, k, has_uv, has_obj, need_lod):
     """Pixel k's object-space position, texture coordinates and their derivatives
     (zeros where the triangle has none)."""
@@ -582,7 +582,7 @@ def pixel_inputs(span, R, k, has_uv, has_obj, need_lod):
     return ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def triangle_light(tri_colour, t):
     """Lighting of a constant-colour triangle: its D and S (float64, exactly: D + S is
     summed in float64)."""
@@ -590,7 +590,7 @@ def triangle_light(tri_colour, t):
             float(tri_colour[t, 3]), float(tri_colour[t, 4]), float(tri_colour[t, 5]))
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def vertex_light(span, R, k, has_s):
     """Lighting of a gouraud triangle: the interpolated D (and S, when apart) of pixel k."""
     sr = sg = sb = 0.0
@@ -601,7 +601,7 @@ def vertex_light(span, R, k, has_s):
     return span[R.col_d, k], span[R.col_d + 1, k], span[R.col_d + 2, k], sr, sg, sb
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def span_light(span, R, k):
     """Lighting a span at a time: pixel k's D and S as shading.light_span left them."""
     rd = R.light
@@ -609,13 +609,13 @@ def span_light(span, R, k):
             span[rd + 4, k], span[rd + 5, k])
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def span_vec3(span, row, k):
     """The 3-vector in rows row..row+2 of pixel k (a normal, a position, a view vector)."""
     return span[row, k], span[row + 1, k], span[row + 2, k]
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def pixel_tangent(span, R, k, need_tangent):
     """Pixel k's interpolated tangent and handedness (zeros without tangents)."""
     if need_tangent:
@@ -624,7 +624,7 @@ def pixel_tangent(span, R, k, need_tangent):
     return 0.0, 0.0, 0.0, 0.0
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
 def pixel_position(span, R, k, need_pos):
     """Pixel k's world position (zeros where lighting needs none)."""
     if need_pos:
