@@ -639,6 +639,11 @@ def pack(textures):
 # read only inside an ``if``), so Numba's reference-count pruning removes every
 # incref/decref of them. Either one broken costs four atomic reference-count updates a
 # call, more than a bilinear sample itself.
+#
+# Helpers only compiled code calls are also ``no_cpython_wrapper``: each is still compiled
+# and cached as a library of its own before LLVM inlines it, and a Python wrapper nothing
+# calls only adds to that compile (issue 16). The public ones the tests call from Python
+# keep their wrapper.
 
 
 @njit(cache=True, forceinline=True)

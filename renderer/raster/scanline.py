@@ -67,6 +67,14 @@ straight-line stage called per pixel costs nothing; functions with loops or call
 called per pixel or per triangle with bundles of arrays, made heavy.yaml 1.4 times
 slower and a flat and gouraud mesh 17 times slower in raster and shade.
 
+Compile time: each stage is compiled, optimised and cached as a library of its own before
+LLVM inlines it (a floor of about 0.1 s a function), so the stages only compiled code
+calls have no CPython wrapper (``no_cpython_wrapper``), which is part of that floor.
+Numba's IR inlining (``inline="always"``) instead was measured and does not pay: it
+types and lowers every inlined body inside each kernel variant, and the kernel's own
+compile grows by about what the stages' floors save (by more with the texture and
+procedural functions inlined: a textured variant took 5 times as long).
+
 Maps are named by kind (renderer/kinds.py) in the material table: a kind column and an
 index column per map.
 """
