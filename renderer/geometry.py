@@ -90,7 +90,7 @@ def _outcode(c, g):
 @njit(cache=True, nogil=True)
 def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, view_dir,
                       ortho, ambient, dirlights, ptlights, col_d, col_s, uv, obj, normal, wpos,
-                      tangent, lo, hi, out):
+                      tangent, lo, hi, out, shadow=None):
     """Per-vertex attributes that the rasteriser interpolates, in the variant's Layout.
 
     pos, nrm : (V, 3) float64 world positions and world normals
@@ -102,7 +102,9 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
     Fills the rows [lo, hi) of ``out`` (V, Layout.size) float64: a ``gouraud`` vertex
     gets its lit colour (D and S apart when ``col_s`` is present, else D + S), a
     per-pixel vertex its unit normal, position and tangent; every vertex its UVs and
-    object-space position; slots a vertex does not use are zeros.
+    object-space position; slots a vertex does not use are zeros. ``shadow``: the
+    shadow tables (renderer/shadows.py) that gouraud vertices are lit through, or None
+    (no shadows: the branch is pruned at compile time).
     """
     size = out.shape[1]
     if size == 0:
@@ -128,7 +130,7 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
             nx, ny, nz = shading.normalize3(nrm[i, 0], nrm[i, 1], nrm[i, 2])
             vx, vy, vz = shading.view_vector(px, py, pz, eye, view_dir, ortho)
             dr, dg, db, sr, sg, sb = shading.light_terms(
-                px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights)
+                px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights, shadow)
             if col_s >= 0:
                 out[i, col_d], out[i, col_d + 1], out[i, col_d + 2] = dr, dg, db
                 out[i, col_s], out[i, col_s + 1], out[i, col_s + 2] = sr, sg, sb
@@ -156,8 +158,10 @@ def _keep(area2, cull):
 
 
 @njit(cache=True)
-def _face_colour(p0, p1, p2, mat, eye, view_dir, ortho, ambient, dirlights, ptlights):
-    """Flat shading: one evaluation at the centroid with the face normal; (D, S)."""
+def _face_colour(p0, p1, p2, mat, eye, view_dir, ortho, ambient, dirlights, ptlights,
+                 shadow=None):
+    """Flat shading: one evaluation at the centroid with the face normal; (D, S); shadowed
+    through ``shadow`` (renderer/shadows.py's tables) unless it is None."""
     cx = (p0[0] + p1[0] + p2[0]) / 3.0
     cy = (p0[1] + p1[1] + p2[1]) / 3.0
     cz = (p0[2] + p1[2] + p2[2]) / 3.0
@@ -166,7 +170,7 @@ def _face_colour(p0, p1, p2, mat, eye, view_dir, ortho, ambient, dirlights, ptli
     nx, ny, nz = shading.normalize3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
     vx, vy, vz = shading.view_vector(cx, cy, cz, eye, view_dir, ortho)
     return shading.light_terms(cx, cy, cz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights,
-                               ptlights)
+                               ptlights, shadow)
 
 
 # Bits of a vertex code (see vertex_codes): the frustum outcode in the low byte, the
@@ -290,14 +294,16 @@ def emit_kernel(flags):
 
     def emit_triangles(clip, attrs, faces, face_mat, order, cls, codes, lo, hi, pos,
                        materials, cull, eye, view_dir, ortho, ambient, dirlights, ptlights,
-                       tris, tri_colour, tri_mat, new_clip, new_attrs, nt, nk, stats):
+                       tris, tri_colour, tri_mat, new_clip, new_attrs, nt, nk, stats,
+                       shadow=None):
         """Emit the classified faces order[lo:hi] in drawing order, clipping those with
         cls 2: triangles from row ``nt`` of tris (T, 3) int32 (indexing the vertex list
         ``clip`` followed by ``new_clip``), tri_colour (T, 6) float32 (the light D and S
         of flat triangles, the colour of unlit ones in D) and tri_mat (T,) int32, the
         vertices made by clipping from row ``nk`` of new_clip (K, 4) and new_attrs (K, A).
         Adds to the STAT_* counters ``stats``; returns the rows written (triangles,
-        vertices).
+        vertices). ``shadow``: the shadow tables flat faces are lit through (None: none,
+        and Numba compiles this kernel without them).
         """
         nv = clip.shape[0]
         na = attrs.shape[1]
@@ -318,7 +324,7 @@ def emit_kernel(flags):
             if HAS_FLAT and mode == FLAT:
                 cr, cg, cb, sr, sg, sb = _face_colour(pos[i0], pos[i1], pos[i2], materials[m],
                                                       eye, view_dir, ortho, ambient,
-                                                      dirlights, ptlights)
+                                                      dirlights, ptlights, shadow)
             elif mode == UNLIT:
                 cr = materials[m, MAT_DIFFUSE]
                 cg = materials[m, MAT_DIFFUSE + 1]
@@ -443,7 +449,8 @@ def run_chunks(pool, parts, n, work):
 
 def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye, view_dir,
                   ortho, ambient, dirlights, ptlights, has_flat, pool=None, parts=1,
-                  codes=None, ndc=None, has_const=True, order_is_faces=False, empty=None):
+                  codes=None, ndc=None, has_const=True, order_is_faces=False, empty=None,
+                  shadow=None):
     """Cull and clip every face; returns the triangles that reach the rasteriser.
 
     clip      : (V, 4) float64 clip-space vertices;  attrs : (V, A) float64 attributes
@@ -459,6 +466,8 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     order_is_faces : ``order`` is 0, 1, 2, ... (the z-buffer's): no pass to count it
     empty       : empty(name, shape, dtype) for the scratch and result arrays (a
                   Workspace's, see renderer/workspace.py); np.empty's by default
+    shadow      : the shadow tables (renderer/shadows.py) flat faces are lit through,
+                  or None for none
 
     Returns tris (T, 3) int32 indexing the vertex list ``clip`` followed by ``new_clip``,
     tri_colour (T, 6) float32 (the light D and S of flat triangles, the colour of unlit
@@ -520,7 +529,7 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
         written[k] = emit(clip, attrs, faces, face_mat, order, cls, codes, *pieces[k], pos,
                           materials, cull, eye, view_dir, ortho, ambient, dirlights,
                           ptlights, tris, tri_colour, tri_mat, new_clip, new_attrs,
-                          t_off[k], k_off[k], stats[k])
+                          t_off[k], k_off[k], stats[k], shadow)
 
     each_piece(emit_piece)
     stats = stats.sum(axis=0)

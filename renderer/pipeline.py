@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from . import (geometry, kernel_cache, kinds, lightmaps, precompile, procedural, shading,
-               tangents, textures, transforms, variants, workspace)
+               shadows, tangents, textures, transforms, variants, workspace)
 from .raster import bands, resolve, scanline
 
 
@@ -295,6 +295,15 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     view_rot = np.ascontiguousarray(view[:3, :3])
     pack, proc = _texture_pack(scene, materials, view_rot, ambient, dirlights)
     mvp = proj @ view
+    # Shadow maps (renderer/shadows.py), drawn before the camera's geometry; a scene
+    # without shadows passes None (its kernels are compiled without them) and empty tables.
+    shadow = None
+    shadow_seconds = 0.0
+    if variant.has_shadow:
+        ts = time.perf_counter()
+        shadow = shadows.build(scene, pos, faces, face_mat, mvp, pool, threads)
+        shadow_seconds = time.perf_counter() - ts
+    shadow_tables = shadow if shadow is not None else shadows.empty_tables()
     lay = variant.layout()
     bpersp = variant.perspective_correct
     clip = ws.empty("clip", (nv, 4))
@@ -309,7 +318,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         geometry.vertex_attributes(pos, nrm, uvs, tans, opos, vert_mat, materials, eye,
                                    view_dir, ortho, ambient, dirlights, ptlights, lay.col_d,
                                    lay.col_s, lay.uv, lay.obj, lay.normal, lay.pos,
-                                   lay.tangent, lo, hi, attrs)
+                                   lay.tangent, lo, hi, attrs, shadow)
         geometry.screen_vertices(clip, attrs, bw, bh, bpersp, lo, hi, screen, sattrs)
 
     geometry.run_chunks(pool, threads, nv, vertices)
@@ -324,7 +333,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         clip, attrs, faces, face_mat, order, pos, materials,
         geometry.CULL_MODES[scene.render.cull], eye, view_dir, ortho, ambient, dirlights,
         ptlights, variant.has_flat, pool, threads, codes, ndc, variant.has_const,
-        variant.zbuffer, ws.empty)
+        variant.zbuffer, ws.empty, shadow)
     nk = new_clip.shape[0]
     if nk:   # the vertices made by clipping go after the others
         new_screen = np.empty((nk, 4))
@@ -360,7 +369,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
             kernel(own[first:first + BANDS_PER_CALL], band_start, band_tris, screen, sattrs,
                    tris, tri_colour, tri_mat, materials, colour, depth, True, background,
                    eye, view_dir, ortho, view_rot, ambient, dirlights, ptlights,
-                   *pack.arrays, proc, counts[k])
+                   *pack.arrays, proc, counts[k], *shadow_tables)
 
     def output(k):
         rows = np.linspace(0, height, workers + 1).astype(np.int64)
@@ -379,6 +388,8 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         t3 = time.perf_counter()
         list(pool.map(output, range(workers)))
     t4 = time.perf_counter()
-    seconds = {"geometry": t1 - t0, "setup": t2 - t1, "raster and shade": t3 - t2,
-               "output": t4 - t3}
+    seconds = {"geometry": t1 - t0 - shadow_seconds, "setup": t2 - t1,
+               "raster and shade": t3 - t2, "output": t4 - t3}
+    if shadow is not None:
+        seconds["shadow maps"] = shadow_seconds
     return image, counters, counts, seconds

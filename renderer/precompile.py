@@ -30,7 +30,7 @@ _pending = {}
 def raster_arguments(variant, sample_dtype=np.float32):
     """Arguments for scanline.raster_kernel(variant) with the types pipeline._render
     gives it, and no bands: a call compiles the kernel and draws nothing."""
-    from . import procedural, shading, textures
+    from . import procedural, shading, shadows, textures
 
     lay = variant.layout()
     f64 = np.float64
@@ -41,7 +41,8 @@ def raster_arguments(variant, sample_dtype=np.float32):
             np.zeros((1, 1), f64), True, np.zeros(3, f64), np.zeros(3, f64),
             np.zeros(3, f64), False, np.identity(3), np.zeros(3, f64), np.zeros((0, 6), f64),
             np.zeros((0, 9), f64), *textures.pack([]).arrays,
-            np.zeros((0, procedural.PARAMS_SIZE), f64), np.zeros(2, np.int64))
+            np.zeros((0, procedural.PARAMS_SIZE), f64), np.zeros(2, np.int64),
+            *shadows.empty_tables())
 
 
 def _cached(kernel):

@@ -14,12 +14,19 @@ same code:
 - ``dirlights``: (Nd, 6) per directional light: L (unit, toward the light), colour;
 - ``ptlights`` : (Np, 9) per point light: position, colour, attenuation (c, l, q);
 - ``materials``: (M, MAT_SIZE) rows laid out by the MAT_* column indices below.
+
+Shadows: ``light_terms`` and ``light_span`` take an optional ``shadow``, the tables of
+renderer/shadows.py; given, each directional and point light's diffuse and specular
+terms are scaled by its lit fraction there (ambient light is never shadowed). Left out
+(None), its branches are pruned when Numba compiles the caller, so a scene without
+shadows compiles and runs exactly the code it did before.
 """
 import math
 
 import numpy as np
 from numba import njit
 
+from . import shadows as shadow_maps
 from .kinds import (FLAT, GOURAUD, MATCAP, NORMAL_MAP_SPACES, NORMAL_OBJECT,  # noqa: F401
                     NORMAL_TANGENT, PHONG, PHONG_MAP, SHADING_MODES, TEX_NONE, UNLIT)
 from .tolerances import LIGHT_AT_SURFACE, MIN_NORMAL_LENGTH
@@ -164,11 +171,13 @@ def _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular):
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
-def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights):
+def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights,
+                shadow=None):
     """The diffuse-plus-ambient light D and specular light S at one surface point.
 
     p : world position, n : unit normal (zero for none), v : unit vector toward the eye,
-    mat : one material row. Returns (Dr, Dg, Db, Sr, Sg, Sb).
+    mat : one material row, shadow : renderer/shadows.py's tables, or None (no shadows,
+    pruned at compile time). Returns (Dr, Dg, Db, Sr, Sg, Sb).
     """
     kdr, kdg, kdb = mat[MAT_DIFFUSE], mat[MAT_DIFFUSE + 1], mat[MAT_DIFFUSE + 2]
     ksr, ksg, ksb = mat[MAT_SPECULAR], mat[MAT_SPECULAR + 1], mat[MAT_SPECULAR + 2]
@@ -183,6 +192,11 @@ def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptl
     for k in range(dirlights.shape[0]):
         d, s = _one_light(nx, ny, nz, dirlights[k, 0], dirlights[k, 1], dirlights[k, 2],
                           vx, vy, vz, shininess, want_specular)
+        if shadow is not None:
+            if d > 0.0:   # d is N.L here: the lit fraction scales both terms
+                lit = shadow_maps.visibility(shadow, k, px, py, pz, nx, ny, nz, d)
+                d *= lit
+                s *= lit
         cr, cg, cb = dirlights[k, 3], dirlights[k, 4], dirlights[k, 5]
         dr += cr * kdr * d
         dg += cg * kdg * d
@@ -204,6 +218,12 @@ def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptl
         if dist > LIGHT_AT_SURFACE * size:  # else the light is at the surface point:
             lx, ly, lz = ex / dist, ey / dist, ez / dist  # no direction, no light
             d, s = _one_light(nx, ny, nz, lx, ly, lz, vx, vy, vz, shininess, want_specular)
+            if shadow is not None:
+                if d > 0.0:
+                    lit = shadow_maps.visibility(shadow, dirlights.shape[0] + k, px, py, pz,
+                                                 nx, ny, nz, d)
+                    d *= lit
+                    s *= lit
             att = 1.0 / (ac + al * dist + aq * dist * dist)
             cr, cg, cb = cr * att, cg * att, cb * att
             dr += cr * kdr * d
@@ -216,13 +236,15 @@ def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptl
 
 
 @njit(cache=True, forceinline=True, error_model="numpy")
-def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, need_pos):
+def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, need_pos,
+               shadow=None, rs=-1):
     """light_terms for the n pixels of a span at once, light by light.
 
     ``span`` is a (rows, width) scratch table; pixel k's unit normal is in rows
     rn..rn+2, its world position in rp..rp+2 (read if ``need_pos``), its unit view vector
     in rv..rv+2. D and S are written to rows rd..rd+2 and rd+3..rd+5; rows rt..rt+3 are
-    scratch. Each pixel gets exactly light_terms' operations in light_terms' order (the
+    scratch. With ``shadow`` (renderer/shadows.py's tables; None prunes it at compile
+    time) row rs is scratch too, each pixel's lit fraction of the light. Each pixel gets exactly light_terms' operations in light_terms' order (the
     branches become selects), so the result is the same to the bit; laid out this way
     the loops over pixels have no branches and no calls but the pow, which has a loop of
     its own, and LLVM vectorises the rest.
@@ -280,6 +302,14 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
             rz = 2.0 * ndl * nz - lz
             rdv = rx * vx + ry * vy + rz * vz
             off = ndl <= 0.0
+            if shadow is not None:   # the lit fraction, as light_terms scales d and s
+                lit = 1.0
+                if not off:
+                    lit = shadow_maps.visibility(shadow, light, span[rp, k],
+                                                 span[rp + 1, k], span[rp + 2, k], nx, ny,
+                                                 nz, ndl)
+                span[rs, k] = lit
+                ndl = ndl * lit
             span[rt, k] = 0.0 if off else ndl
             span[rt + 1, k] = rdv
             span[rt + 2, k] = 0.0 if (off or not want_specular) else 1.0
@@ -324,6 +354,8 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
                 wr, wg, wb = cr * att, cg * att, cb * att
                 d = span[rt, k]
                 s = span[rt + 1, k]
+                if shadow is not None:
+                    s = s * span[rs, k]
                 dr = span[rd, k] + wr * kdr * d
                 dg = span[rd + 1, k] + wg * kdg * d
                 db = span[rd + 2, k] + wb * kdb * d
@@ -340,6 +372,8 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
             for k in range(n):
                 d = span[rt, k]
                 s = span[rt + 1, k]
+                if shadow is not None:
+                    s = s * span[rs, k]
                 span[rd, k] += cr * kdr * d
                 span[rd + 1, k] += cg * kdg * d
                 span[rd + 2, k] += cb * kdb * d

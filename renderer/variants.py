@@ -70,6 +70,7 @@ class Variant(NamedTuple):
     procedural: bool = False   # some map is a procedural texture (object-space position)
     image_maps: bool = False   # some map is an image (texture coordinates)
     has_const: bool = True     # some triangles have one colour, flat or unlit (geometry)
+    has_shadow: bool = False   # some light casts shadows onto lit triangles (shadow maps)
 
     @property
     def need_uv(self):
@@ -130,6 +131,9 @@ class Variant(NamedTuple):
             lines.append("maps: " + ", ".join(kinds))
         if self.need_tangent:
             lines.append("tangent frames")
+        if self.has_shadow:
+            lines.append("shadow maps (depth seen from each shadowed light) and shadowed "
+                         "lighting")
         lines.append("perspective-correct interpolation" if self.perspective_correct
                      else "affine interpolation")
         lines.append("z-buffer" if self.zbuffer else "painter's algorithm (sorted, no z-buffer)")
@@ -174,6 +178,10 @@ def variant_for(scene):
     """The Variant a scene gets (after its overrides)."""
     modes = [SHADING_MODES[mode] for mode, _ in effective_modes(scene)]
     per_pixel = [mode in PER_PIXEL for mode in modes]
+    # Shadows act where lights are evaluated: flat faces, gouraud vertices, phong pixels
+    # (a phong map or matcap looks its light up, unshadowed).
+    shadow = (any(getattr(light, "shadow", None) is not None for light in scene.lights)
+              and any(mode in (FLAT, GOURAUD, PHONG) for mode in modes))
     has_point = any(light.type == "point" for light in scene.lights)
     perspective = scene.camera.projection == "perspective"
     specular = any(obj.material.specular.max() > 0
@@ -202,7 +210,7 @@ def variant_for(scene):
         has_flat=FLAT in modes,
         has_vcolor=GOURAUD in modes,
         has_pixel=any(per_pixel),
-        need_pos=PHONG in modes and (has_point or (perspective and specular)),
+        need_pos=PHONG in modes and (has_point or (perspective and specular) or shadow),
         perspective_correct=bool(scene.render.perspective_correct),
         zbuffer=scene.render.visibility == "zbuffer",
         textured=textured,
@@ -215,4 +223,5 @@ def variant_for(scene):
         procedural=procedural,
         image_maps=images,
         has_const=FLAT in modes or UNLIT in modes,
+        has_shadow=shadow,
     )

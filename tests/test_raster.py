@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from renderer import pipeline, procedural, shading, textures, transforms, variants
+from renderer import pipeline, procedural, shading, shadows, textures, transforms, variants
 from renderer.scene import scene_from_dict
 from renderer.raster import bands, resolve, scanline
 from renderer.tolerances import BAND_ROWS
@@ -68,7 +68,7 @@ def draw(xy, tris, width, height, *, z=None, colours=None, zbuf=False, persp=Tru
            material_rows(mode), buffer, depth, False, np.zeros(3), np.zeros(3),
            np.array([0.0, 0.0, 1.0]), False,
            np.identity(3), np.zeros(3), np.zeros((0, 6)), np.zeros((0, 9)), *no_textures,
-           np.zeros((0, procedural.PARAMS_SIZE)), counts)
+           np.zeros((0, procedural.PARAMS_SIZE)), counts, *shadows.empty_tables())
     return buffer, depth, counts
 
 

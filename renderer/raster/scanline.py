@@ -134,10 +134,11 @@ class SpanRows(NamedTuple):
     light_scratch: int  # 4 rows: shading.light_span's scratch
     lod: int           # 2 rows: textures.lod_span's mip level and blend weight
     size: int
+    shadow: int = -1   # 1 row: a light's lit fraction in shading.light_span (shadows only)
 
 
-def span_rows(layout):
-    """The SpanRows of a variant's attribute Layout."""
+def span_rows(layout, shadow=False):
+    """The SpanRows of a variant's attribute Layout (with a shadow row if ``shadow``)."""
 
     def row(slot):
         return ROW_ATTR + slot if slot >= 0 else -1
@@ -148,8 +149,8 @@ def span_rows(layout):
     at = ROW_ATTR + layout.size
     scratch = {}
     for name, height in (("dx", 1), ("w", 1), ("duv", 4), ("view_vec", 3), ("light", 6),
-                         ("light_scratch", 4), ("lod", 2)):
-        scratch[name] = at
+                         ("light_scratch", 4), ("lod", 2), ("shadow", 1 if shadow else 0)):
+        scratch[name] = at if height else -1
         at += height
     return SpanRows(z=ROW_Z, q=ROW_Q, col_d=row(layout.col_d), col_s=row(layout.col_s),
                     uv=row(layout.uv), obj=row(layout.obj), normal=row(layout.normal),
@@ -622,7 +623,8 @@ def raster_kernel(variant):
     itself, constant once inlined.
     """
     V = variant
-    R = span_rows(variant.layout())
+    R = span_rows(variant.layout(), variant.has_shadow)
+    HAS_SHADOW = variant.has_shadow
     HAS_VCOLOR = variant.has_vcolor
     HAS_PIXEL = variant.has_pixel
     PERSP = variant.perspective_correct
@@ -648,7 +650,7 @@ def raster_kernel(variant):
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
                      tri_mat, materials, colour, depth, clear, background, eye, view_dir,
                      ortho, view_rot, ambient, dirlights, ptlights, texels, levels, tex_table,
-                     tex_scales, proc, counts):
+                     tex_scales, proc, counts, shadow_lights, shadow_faces, shadow_texels):
         """Draw the triangles of each band in ``bands``, in their listed (drawing) order,
         after clearing the band if ``clear`` (see clear_band).
 
@@ -667,6 +669,8 @@ def raster_kernel(variant):
         proc       : (P, procedural.PARAMS_SIZE) float64 procedural texture rows (a map of
                      kind TEX_PROCEDURAL indexes them)
         counts     : (2,) int64 COUNT_* totals, added to
+        shadow_lights, shadow_faces, shadow_texels : renderer/shadows.py's tables (read
+                     only with the variant's has_shadow; empty otherwise)
 
         The signature stays flat (the pipeline, renderer/precompile.py and the tests call
         it so); see the module docstring for the bundles built here.
@@ -674,6 +678,8 @@ def raster_kernel(variant):
         height = colour.shape[0]
         width = colour.shape[1]
         dflat = depth.reshape(-1)
+        # Shadows: the tables the lighting calls take, or None (pruned at compile time).
+        shadow = (shadow_lights, shadow_faces, shadow_texels) if HAS_SHADOW else None
         # The interpolants of the current triangle, by SpanRows row: value at vertex a,
         # d/dx, d/dy, and the value on the current scanline at x_a.
         interp = (np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP), np.zeros(_MAX_INTERP),
@@ -837,7 +843,7 @@ def raster_kernel(variant):
                     if span_lit:
                         shading.light_span(span, n, R.normal, R.pos, R.view_vec, R.light,
                                            R.light_scratch, mat, ambient, dirlights,
-                                           ptlights, V.need_pos)
+                                           ptlights, V.need_pos, shadow, R.shadow)
                     level_span = NEED_LOD and lod_span and long_span
                     if level_span:
                         textures.lod_span(span, n, R.duv, R.lod, tex_table, levels,
@@ -881,7 +887,7 @@ def raster_kernel(variant):
                                     vx, vy, vz = span_vec3(span, R.view_vec, k)
                                     dr, dg, db, sr, sg, sb = shading.light_terms(
                                         px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient,
-                                        dirlights, ptlights)
+                                        dirlights, ptlights, shadow)
                         # -------- texel fetch: the colour texture multiplies D, the
                         # specular map S.
                         if TEXTURED and tex_kind != TEX_NONE:

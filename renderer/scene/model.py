@@ -64,6 +64,35 @@ class Light:
     direction: np.ndarray | None = None
     position: np.ndarray | None = None
     attenuation: np.ndarray = _vec(1.0, 0.0, 0.0)
+    shadow: ShadowSpec | None = None   # directional and point lights: cast shadows
+
+
+#: ``shadow.resolution``: the side of a shadow map in texels (a point light's cube has
+#: six faces of this side), and its default per light type.
+SHADOW_RESOLUTIONS = {"directional": (16, 8192), "point": (16, 4096)}
+DEFAULT_SHADOW_RESOLUTION = {"directional": 2048, "point": 1024}
+#: ``shadow.kernel``: the side of the PCF tap grid.
+SHADOW_KERNELS = (1, 9)
+SHADOW_FILTERS = ("none", "pcf")
+
+
+@dataclass
+class ShadowSpec:
+    """A light's shadow map (``shadow: true`` or a mapping; see renderer/shadows.py).
+
+    resolution : texels a side (a point light: of each of its cube's six faces)
+    bias       : constant depth offset, as a fraction of the scene's size (the diagonal
+                 of its bounding box)
+    slope_bias : depth offset in shadow-map texels times tan(angle of incidence), the
+                 slope-scaled part that keeps grazing surfaces free of acne
+    filter     : none (one texel) or pcf (kernel x kernel taps, each bilinear-weighted)
+    """
+
+    resolution: int
+    bias: float = 0.0005
+    slope_bias: float = 1.0
+    filter: str = "pcf"
+    kernel: int = 3
 
 
 @dataclass

@@ -30,9 +30,11 @@ from .checks import (
 )
 from .files import _image_file, _load_meshes, _meshes_module, _procedural_module
 from .model import (
-    Animation, BumpMapSpec, Camera, DEFAULT_DETAIL_FILTER, DEFAULT_FILTER, ImageSpec, Light,
-    Material, MAX_FRAMES, MAX_IMAGE_SIZE, MAX_SAMPLES, NormalMapSpec, PHONG_MAP_SIZES,
-    ProceduralSpec, RenderSettings, Scene, SceneObject, TextureSpec, Transform,
+    Animation, BumpMapSpec, Camera, DEFAULT_DETAIL_FILTER, DEFAULT_FILTER,
+    DEFAULT_SHADOW_RESOLUTION, ImageSpec, Light, Material, MAX_FRAMES, MAX_IMAGE_SIZE,
+    MAX_SAMPLES, NormalMapSpec, PHONG_MAP_SIZES, ProceduralSpec, RenderSettings, Scene,
+    SceneObject, SHADOW_FILTERS, SHADOW_KERNELS, SHADOW_RESOLUTIONS, ShadowSpec,
+    TextureSpec, Transform,
 )
 
 _TOP_KEYS = ("image", "camera", "lights", "materials", "objects", "render", "animation")
@@ -218,7 +220,34 @@ def _light_keys(kind):
         checkers["direction"] = _direction
     elif kind == "point":
         checkers.update(position=_vector, attenuation=_attenuation)
+    if kind in SHADOW_RESOLUTIONS:
+        checkers["shadow"] = lambda v, w: _shadow(v, w, kind)
     return checkers
+
+
+def _shadow_keys(kind):
+    """The keys of a ``shadow`` mapping on a light of type ``kind``."""
+    low, high = SHADOW_RESOLUTIONS[kind]
+    return {
+        "resolution": lambda v, w: _integer(v, w, low, high),
+        "bias": lambda v, w: _number(v, w, 0, 1),
+        "slope_bias": lambda v, w: _number(v, w, 0, 100),
+        "filter": lambda v, w: _choice(v, w, SHADOW_FILTERS),
+        "kernel": lambda v, w: _integer(v, w, *SHADOW_KERNELS),
+    }
+
+
+def _shadow(node, path, kind):
+    """``shadow: true | false | {resolution, bias, slope_bias, filter, kernel}``: the
+    light's ShadowSpec, or None for no shadow."""
+    if isinstance(node, (bool, np.bool_)):
+        return ShadowSpec(DEFAULT_SHADOW_RESOLUTION[kind]) if node else None
+    if not isinstance(node, dict):
+        raise _Invalid(path, f"expected true, false or a mapping of shadow-map settings, "
+                             f"got {_show(node)}")
+    fields = _fields(node, path, _shadow_keys(kind), takes="a shadow")
+    fields.setdefault("resolution", DEFAULT_SHADOW_RESOLUTION[kind])
+    return ShadowSpec(**fields)
 
 
 def _light(node, path):

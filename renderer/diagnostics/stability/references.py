@@ -21,7 +21,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from ... import pipeline, shading, textures, transforms, variants
+from ... import pipeline, shading, shadows, textures, transforms, variants
 from ...raster import bands, resolve, scanline
 from ...scene import scene_from_dict
 from ...tolerances import BAND_ROWS
@@ -216,7 +216,9 @@ def kernel_draw(screen, tris, width, height, *, colours=None, attrs=None, zbuf=F
         clear=False, background=np.zeros(3), eye=np.zeros(3), view_dir=np.array([0.0, 0.0, 1.0]), ortho=False,
         view_rot=np.identity(3), ambient=np.zeros(3), dirlights=np.zeros((0, 6)),
         ptlights=np.zeros((0, 9)), texels=texels, levels=levels, tex_table=tex_table,
-        tex_scales=tex_scales, proc=_empty_procedural(), counts=counts)
+        tex_scales=tex_scales, proc=_empty_procedural(), counts=counts,
+        shadow_lights=np.zeros((0, shadows.SL_SIZE)), shadow_faces=np.zeros((0, shadows.SF_SIZE)),
+        shadow_texels=np.zeros(0))
     kernel(*_kernel_arguments(kernel, values))
     return buffer, depth, counts
 
