@@ -27,7 +27,7 @@ p's depth but with the depth the receiver's tangent plane (normal n) has under t
 texel's centre, so a flat receiver compares with exactly its own drawn depth whatever the
 filter footprint; what is left (curved surfaces between vertices, the map's rasterisation)
 is covered by a small offset: ``bias`` times the scene's size plus ``slope_bias`` texels
-divided by cos(incidence) (at most MAX_SLOPE times), so the offset stays about a texel,
+divided by cos(incidence) (at most MAX_SECANT times), so the offset stays about a texel,
 well under the contact gap that would show as peter-panning.
 
 Filters: ``none`` compares the one texel under p; ``pcf`` with kernel k averages k x k
@@ -61,10 +61,12 @@ SF_ORTHO = 14        # 1 orthographic, 0 perspective (90 degrees, square)
 SF_LEFT, SF_RIGHT, SF_BOTTOM, SF_TOP = 15, 16, 17, 18   # orthographic window (eye space)
 SF_SIZE = 19
 
-#: The slope of a receiver's plane (depth per unit across the light) and 1/cos of the
-#: incidence used in the offset are clamped to this: past it, the plane is nearly
-#: edge-on to the light and its N.L (so its diffuse light) nearly zero anyway.
-MAX_SLOPE = 8.0
+#: The slope of a receiver's plane (depth per unit across the light) is clamped to
+#: this: past it (86 degrees from the light), the plane is nearly edge-on to the light
+#: and its N.L (so its diffuse light) nearly zero anyway.
+MAX_SLOPE = 16.0
+#: 1/cos of the incidence in the offset is clamped to this.
+MAX_SECANT = 8.0
 #: Texels of margin around a fitted orthographic window, so that PCF taps at its edge
 #: stay on the map.
 WINDOW_MARGIN_TEXELS = 2.0
@@ -291,6 +293,28 @@ def _cube_face(dx, dy, dz):
     return 4 if dz >= 0.0 else 5
 
 
+@njit(cache=True, forceinline=True, error_model="numpy")
+def _plane_depth(ortho, i, j, u, v, sx, sy, res, d, gx, gy, npe, mx, my, mz):
+    """The depth of the receiver's tangent plane (through p, at depth d, eye-space normal
+    m) under the centre of texel (i, j); p sits at texel coordinates (u, v), a texel
+    spans (sx, sy) world units there. Orthographic: the plane's slopes (gx, gy), linear.
+    Perspective: where the ray from the light through the texel centre meets the plane
+    (n . q = n . p, ``npe``), held within MAX_SLOPE times the texel centre's distance
+    from p across the light."""
+    dx = (i + 0.5 - u) * sx          # the texel centre's offset from p, eye x and y
+    dy = -(j + 0.5 - v) * sy         # (rows run down, eye y up)
+    if ortho:
+        return d + gx * dx + gy * dy
+    a = (i + 0.5) * 2.0 / res - 1.0
+    b = 1.0 - (j + 0.5) * 2.0 / res
+    den = mx * a + my * b - mz
+    s = npe / den if den != 0.0 else math.inf
+    reach = MAX_SLOPE * (abs(dx) + abs(dy))
+    if not s == s:
+        return d
+    return _clamp(s, d - reach, d + reach)
+
+
 @njit(cache=True, error_model="numpy")
 def visibility(shadow, light, px, py, pz, nx, ny, nz, ndl):
     """The lit fraction in [0, 1] of point p (unit normal n, N.L = ``ndl`` > 0) for row
@@ -335,16 +359,12 @@ def visibility(shadow, light, px, py, pz, nx, ny, nz, ndl):
         u = (ex / d + 1.0) * 0.5 * res
         v = (1.0 - ey / d) * 0.5 * res
         npe = mx * ex + my * ey + mz * ez   # n . p, in eye space (the light at 0)
-        inv = -d / npe if npe != 0.0 else 0.0
-        gx = _clamp(mx * inv, -MAX_SLOPE, MAX_SLOPE)
-        gy = _clamp(my * inv, -MAX_SLOPE, MAX_SLOPE)
+        gx = gy = 0.0
         texel = sx
     # The offset: bias (world) + slope_bias texels / cos(incidence), clamped.
-    secant = 1.0 / ndl if ndl > 1.0 / MAX_SLOPE else MAX_SLOPE
+    secant = 1.0 / ndl if ndl > 1.0 / MAX_SECANT else MAX_SECANT
     offset = lights[light, SL_BIAS] + lights[light, SL_SLOPE] * texel * secant
-    ref = d - offset
-    # Depth of the receiver plane under texel (i, j): ref + gx dx - gy dy, with (dx, dy)
-    # the eye-space offset of the texel centre from p (rows run down, eye y up).
+    # Depth of the receiver plane under texel (i, j) (_plane_depth), less the offset.
     if lights[light, SL_PCF] == 0.0:
         i = int(math.floor(u))
         j = int(math.floor(v))
@@ -353,7 +373,8 @@ def visibility(shadow, light, px, py, pz, nx, ny, nz, ndl):
             j = min(max(j, 0), res - 1)
         elif i < 0 or j < 0 or i >= res or j >= res:
             return 1.0
-        plane = ref + gx * (i + 0.5 - u) * sx - gy * (j + 0.5 - v) * sy
+        plane = _plane_depth(ortho, i, j, u, v, sx, sy, res, d, gx, gy, npe, mx, my,
+                             mz) - offset
         return 1.0 if texels[base + j * res + i] >= plane else 0.0
     k = int(lights[light, SL_KERNEL])
     # The taps sit at u + t, t = -(k-1)/2 .. (k-1)/2; tap t's bilinear footprint starts
@@ -366,22 +387,25 @@ def visibility(shadow, light, px, py, pz, nx, ny, nz, ndl):
     fu = x0 - i0
     fv = y0 - j0
     lit = 0.0
+    total = 0.0   # the weights' sum (k^2 up to rounding): all lit is exactly 1
     for b in range(k + 1):
         wy = (1.0 - fv) if b == 0 else (fv if b == k else 1.0)
         j = j0 + b
-        dy = (j + 0.5 - v) * sy
         jj = min(max(j, 0), res - 1)
         for a in range(k + 1):
             wx = (1.0 - fu) if a == 0 else (fu if a == k else 1.0)
+            w = wx * wy
+            total += w
             i = i0 + a
             if ortho and (i < 0 or j < 0 or i >= res or j >= res):
-                lit += wx * wy
+                lit += w
                 continue
             ii = min(max(i, 0), res - 1)
-            plane = ref + gx * (i + 0.5 - u) * sx - gy * dy
+            plane = _plane_depth(ortho, i, j, u, v, sx, sy, res, d, gx, gy, npe, mx, my,
+                                 mz) - offset
             if texels[base + jj * res + ii] >= plane:
-                lit += wx * wy
-    return lit / (k * k)
+                lit += w
+    return lit / total
 
 
 @njit(cache=True, nogil=True)
