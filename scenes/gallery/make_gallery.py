@@ -38,6 +38,8 @@ CAPTIONS = {
     "accuracy_textured_plane": "an unlit checkerboard to the horizon, measured against "
                                "its exact image by `scanline accuracy`",
     "heavy": "the benchmark: 1920x1080, a 104,000-triangle torus knot, Phong, two lights",
+    "shadows": "shadow maps: a sun (one orthographic map) and a point light (a cube of "
+               "six), shadowing flat faces, gouraud vertices and phong pixels",
     "mixed_lights": "ambient, directional and two coloured point lights, one attenuated",
     "near_clip": "the camera inside an inside-out torus, a cube crossing the near plane",
     "obj_mesh": "an OBJ file written by the project: polygons, negative indices, groups, "

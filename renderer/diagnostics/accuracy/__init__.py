@@ -9,6 +9,11 @@ scene (one knob at a time, the other knobs as the scene sets them):
 - ``render.perspective_correct`` true and false;
 - ``shading`` phong_map against phong for every phong (or phong_map) material
   (skipped when the scene has none);
+- ``shadow resolution`` 256 to 4096 and ``shadow filter`` none, pcf 1x1, 3x3, 5x5 of
+  every shadowed light (skipped when the scene has none), measured against the exact
+  shadow instead of an image: ray casting from the surface seen at each pixel centre
+  (``shadowing``), the RMSE of the map's lit fraction against it on the 0-255 scale and
+  ``over`` the fraction of pixels whose shadowing disagrees;
 - precision: not a knob, reported, not rendered: the kernels compute in float64 and
   store float32 samples (the stability case ``precision_samples`` compares float64 ones).
 
@@ -30,13 +35,15 @@ maximum channel difference and the fraction of pixels with a channel off by more
 
 The package's modules: ``settings`` (the knobs, their settings as scene overrides, the
 :class:`Row` of each), ``references`` (exact pixel coverage, the unlit plane, the
-Lambertian sphere), ``textured`` (the textured plane's exact image), ``measuring`` (the
+Lambertian sphere), ``textured`` (the textured plane's exact image), ``shadowing`` (the
+ray-cast shadow and the maps' agreement with it), ``measuring`` (the
 metrics, the choice of reference, :func:`measure`) and ``report`` (the Pareto front, best
 per budget, table, CSV, JSON and the plot).
 """
 from .settings import (
     ANALYTIC_SUBSAMPLES, BUDGETS, FILTERS, PRECISION_NOTE, Row, SAMPLES, SHADINGS,
-    TEXTURED_LABEL, TOLERANCE, _texture_override, knobs, reference_overrides,
+    SHADOW_FILTERS, SHADOW_REFERENCE, SHADOW_RESOLUTIONS, TEXTURED_LABEL, TOLERANCE,
+    _texture_override, knobs, reference_overrides, shadow_knob,
 )
 from .references import (
     clip_polygon, convex_hull, pixel_coverage, polygon_area, sphere_image,
@@ -46,7 +53,8 @@ from .textured import (
     integrate_textured_plane, textured_plane_image, textured_plane_sampled,
 )
 from .measuring import (
-    analytic_reference, configuration, errors, measure, reference_pixels, timed,
+    analytic_reference, configuration, errors, measure, reference_pixels, shadow_errors,
+    timed,
 )
 from .report import (
     CSV_FIELDS, HEADS, KNOB_COLOURS, RMSE_FLOOR, best_per_budget, format_budgets,

@@ -1,6 +1,7 @@
 """Measuring: the error metrics and timing, the reference each scene is measured against
 (:func:`analytic_reference`, else the supersampled render), and :func:`measure`.
 """
+import dataclasses
 import statistics
 import time
 
@@ -9,7 +10,8 @@ import numpy as np
 from ... import images
 from ...pipeline import render
 from .settings import (
-    ANALYTIC_SUBSAMPLES, Row, TEXTURED_LABEL, TOLERANCE, knobs, reference_overrides,
+    ANALYTIC_SUBSAMPLES, Row, SHADOW_REFERENCE, TEXTURED_LABEL, TOLERANCE, knobs,
+    reference_overrides, shadow_knob,
 )
 from .references import _analytic_plane, sphere_image
 from .textured import textured_plane_image
@@ -72,9 +74,29 @@ def configuration(scene):
     object's shading and texture filter. Settings of one configuration render the same
     image (the scene's own samples, filter and shading each appear under every knob),
     so :func:`measure` renders and times each configuration once."""
+    shadows = tuple(None if getattr(light, "shadow", None) is None
+                    else dataclasses.astuple(light.shadow) for light in scene.lights)
     return (scene.render.samples, scene.render.perspective_correct,
             tuple((obj.material.shading, getattr(obj.material.texture, "filter", None))
-                  for obj in scene.objects))
+                  for obj in scene.objects), shadows)
+
+
+def shadow_errors(scene):
+    """(RMSE, PSNR, max, fraction over) of the scene's shadows against the exact ones,
+    on the 0-255 scale: the lit fraction of each shadowed light at every pixel seeing a
+    surface that faces it, against 1 or 0 as the ray says (diagnostics/accuracy/
+    shadowing.py); ``over`` is the fraction of those pixels whose rounded lit fraction
+    disagrees with the ray."""
+    from . import shadowing
+
+    rows = shadowing.shadow_agreement(scene)
+    diff = np.concatenate([r["mapped"] - r["exact"] for r in rows]) if rows else np.zeros(0)
+    if diff.size == 0:
+        return 0.0, float("inf"), 0, 0.0
+    rmse = 255.0 * float(np.sqrt(np.mean(diff * diff)))
+    psnr = float("inf") if rmse == 0 else 20 * np.log10(255.0 / rmse)
+    over = float(np.mean(np.abs(diff) > 0.5))
+    return rmse, psnr, int(round(255 * np.abs(diff).max())), over
 
 
 def measure(name, make_scene, frames=3, reference_samples=8, threads=None, log=None):
@@ -118,7 +140,12 @@ def measure(name, make_scene, frames=3, reference_samples=8, threads=None, log=N
             times.append(time.perf_counter() - t0)
     rows = []
     for (knob, setting, over), key in zip(jobs, keys):
-        _, image, times = configs[key]
+        scene, image, times = configs[key]
+        if shadow_knob(knob):   # against the exact shadow, not an image
+            rows.append(Row(name, knob, setting, 1000 * statistics.median(times),
+                            *shadow_errors(scene), reference=SHADOW_REFERENCE,
+                            overrides=over))
+            continue
         rows.append(Row(name, knob, setting, 1000 * statistics.median(times),
                         *errors(reference, image), reference=label, overrides=over))
     for knob, text in notes:

@@ -7,7 +7,7 @@ import math
 import textwrap
 from dataclasses import asdict
 
-from .settings import BUDGETS, TOLERANCE
+from .settings import BUDGETS, TOLERANCE, shadow_knob
 
 
 # ------------------------------------------------------------------------ analysis
@@ -28,11 +28,13 @@ def pareto_front(points):
 
 def best_per_budget(rows, budgets=BUDGETS):
     """Per scene: [(budget factor, time limit ms, best Row)] where the best is the
-    lowest-RMSE measured setting (the reference row excluded) within factor x the
+    lowest-RMSE measured setting (the reference and shadow rows excluded) within factor x the
     fastest setting's time."""
     out = {}
     for scene in dict.fromkeys(r.scene for r in rows):
-        mine = [r for r in rows if r.scene == scene and r.measured and r.knob != "reference"]
+        # The shadow knobs' errors are against the exact shadow, another scale.
+        mine = [r for r in rows if r.scene == scene and r.measured and r.knob != "reference"
+                and not shadow_knob(r.knob)]
         if not mine:
             continue
         fastest = min(r.time_ms for r in mine)

@@ -12,6 +12,10 @@ from ...kinds import TEXTURE_FILTERS
 SAMPLES = (1, 2, 3, 4, 8)
 FILTERS = tuple(TEXTURE_FILTERS)
 SHADINGS = ("phong_map", "phong")
+#: Shadow-map settings measured against the exact (ray-cast) shadow.
+SHADOW_RESOLUTIONS = (256, 512, 1024, 2048, 4096)
+SHADOW_FILTERS = (("none", 1), ("pcf", 1), ("pcf", 3), ("pcf", 5))
+SHADOW_REFERENCE = "exact: ray-cast shadow at each pixel's surface point"
 BUDGETS = (1, 2, 4, 8)
 #: Pixels with a channel off by more than this (of 255) count in ``over``.
 TOLERANCE = 2
@@ -81,6 +85,28 @@ def _shading_override(scene, shading):
     return out
 
 
+def _shadow_override(scene, **change):
+    """Overrides that set ``change`` (resolution, filter, kernel) on every shadowed
+    light, keeping its other shadow settings."""
+    out = []
+    for index, light in enumerate(scene.lights):
+        spec = getattr(light, "shadow", None)
+        if spec is None:
+            continue
+        value = {"resolution": spec.resolution, "bias": spec.bias,
+                 "slope_bias": spec.slope_bias, "filter": spec.filter, "kernel": spec.kernel}
+        value.update(change)
+        if light.type == "point":
+            value["resolution"] = min(value["resolution"], 4096)
+        out.append(f"lights[{index}].shadow={json.dumps(value)}")
+    return out
+
+
+def shadow_knob(knob):
+    """Whether a knob is measured against the exact shadow rather than an image."""
+    return knob.startswith("shadow ")
+
+
 def knobs(scene):
     """The knobs of a scene: a list of (knob, [(setting, overrides)]), and notes:
     a list of (knob, text) for knobs reported but not rendered."""
@@ -96,6 +122,13 @@ def knobs(scene):
         out.append(("shading", [(s, _shading_override(scene, s)) for s in SHADINGS]))
     else:
         notes.append(("shading", "skipped (no phong material)"))
+    if _shadow_override(scene):
+        out.append(("shadow resolution", [(str(r), _shadow_override(scene, resolution=r))
+                                          for r in SHADOW_RESOLUTIONS]))
+        out.append(("shadow filter",
+                    [(f if f == "none" else f"{f} {k}x{k}",
+                      _shadow_override(scene, filter=f, kernel=k))
+                     for f, k in SHADOW_FILTERS]))
     notes.append(("precision", PRECISION_NOTE))
     return out, notes
 
