@@ -269,6 +269,13 @@ def bench(scenes, frames, threads, as_json, no_gl, quick, full):
             click.echo("")
             for line in huge_lines(huge):
                 click.echo(line)
+        # Shadows: the heavy scene with 0, 1 and 2 shadowed lights (benchmarks/shadows.py).
+        from renderer.benchmarks import shadows as shadow_bench
+        report["shadows"] = shadow_bench.run(frames, threads, note)
+        if not as_json:
+            click.echo("")
+            for line in shadow_bench.lines(report["shadows"]):
+                click.echo(line)
     startup = None
     if full:
         report["kernels"] = suite.kernels(frames, threads, note)

@@ -301,7 +301,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     shadow_seconds = 0.0
     if variant.has_shadow:
         ts = time.perf_counter()
-        shadow = shadows.build(scene, pos, faces, face_mat, mvp, pool, threads)
+        shadow = shadows.build(scene, pos, faces, face_mat, mvp, pool, threads, ws.empty)
         shadow_seconds = time.perf_counter() - ts
     shadow_tables = shadow if shadow is not None else shadows.empty_tables()
     lay = variant.layout()

@@ -302,17 +302,13 @@ def light_span(span, n, rn, rp, rv, rd, rt, mat, ambient, dirlights, ptlights, n
             rz = 2.0 * ndl * nz - lz
             rdv = rx * vx + ry * vy + rz * vz
             off = ndl <= 0.0
-            if shadow is not None:   # the lit fraction, as light_terms scales d and s
-                lit = 1.0
-                if not off:
-                    lit = shadow_maps.visibility(shadow, light, span[rp, k],
-                                                 span[rp + 1, k], span[rp + 2, k], nx, ny,
-                                                 nz, ndl)
-                span[rs, k] = lit
-                ndl = ndl * lit
             span[rt, k] = 0.0 if off else ndl
             span[rt + 1, k] = rdv
             span[rt + 2, k] = 0.0 if (off or not want_specular) else 1.0
+        # Shadows: row rs the lit fraction, row rt (N.L) scaled by it, as light_terms
+        # scales its d (and its s, in pass 3).
+        if shadow is not None:
+            shadow_maps.visibility_span(shadow, light, span, n, rp, rn, rt, rs)
         # Pass 2: the specular factor max(R.V, 0)^shininess where there is one. A whole
         # shininess: _whole_power's products, a pass each over the span (row rt + 1 the
         # product, rt + 2 the squared base). Otherwise pow, a call: in a loop of its own,

@@ -26,9 +26,10 @@ peter-panning are kept off by *receiver-plane depth*: each map texel is compared
 p's depth but with the depth the receiver's tangent plane (normal n) has under that
 texel's centre, so a flat receiver compares with exactly its own drawn depth whatever the
 filter footprint; what is left (curved surfaces between vertices, the map's rasterisation)
-is covered by a small offset: ``bias`` times the scene's size plus ``slope_bias`` texels
-divided by cos(incidence) (at most MAX_SECANT times), so the offset stays about a texel,
-well under the contact gap that would show as peter-panning.
+is covered by a small offset, in texels of the map at p (so it scales with the map, not
+the scene: a small occluder in a 1e4-unit scene keeps its shadow): ``bias`` texels plus
+``slope_bias`` texels times tan(incidence) (at most MAX_TAN), so the offset stays a
+texel or two, well under the contact gap that would show as peter-panning.
 
 Filters: ``none`` compares the one texel under p; ``pcf`` with kernel k averages k x k
 taps one texel apart centred on p, each bilinear-weighted over its four texels (as a GL
@@ -40,7 +41,11 @@ The tables travel to the kernels as ``shadow = (lights, faces, texels)``:
 - ``lights`` (Nd + Np, SL_SIZE): one row per directional light, then per point light
   (the order of shading.light_tables), SL_* columns;
 - ``faces``  (F, SF_SIZE): one row per map face, SF_* columns;
-- ``texels`` (sum of res^2,) float64: every face's depths, row by row.
+- ``texels`` float64: every face's depths in tiles of TILE x TILE texels (the tiles row
+  by row, each tile row by row; a face's side padded to whole tiles): texels near each
+  other on the map are near each other in memory, so the lookups of neighbouring pixels
+  (whose texels lie along any direction on the map) mostly hit the cache. Stored row by
+  row, a 2048 x 2048 map made a lookup a cache miss (100 ns a pixel on the heavy scene).
 """
 import math
 
@@ -65,11 +70,14 @@ SF_SIZE = 19
 #: this: past it (86 degrees from the light), the plane is nearly edge-on to the light
 #: and its N.L (so its diffuse light) nearly zero anyway.
 MAX_SLOPE = 16.0
-#: 1/cos of the incidence in the offset is clamped to this.
-MAX_SECANT = 8.0
+#: tan(incidence) in the offset is clamped to this.
+MAX_TAN = 8.0
 #: Texels of margin around a fitted orthographic window, so that PCF taps at its edge
 #: stay on the map.
 WINDOW_MARGIN_TEXELS = 2.0
+
+#: The side of a tile of the texel layout (see the module docstring).
+TILE = 8
 
 #: The cube's faces: the axis each looks along, and its up vector.
 CUBE_FACES = (((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)), ((0, 1, 0), (0, 0, 1)),
@@ -101,19 +109,22 @@ def scene_size(pos):
     return max(float(np.linalg.norm(pos.max(axis=0) - pos.min(axis=0))), 1e-30)
 
 
-def build(scene, pos, faces, face_obj, mvp, pool=None, threads=1):
+def build(scene, pos, faces, face_obj, mvp, pool=None, threads=1, empty=None):
     """The shadow tables (lights, faces, texels) of ``scene``, whose objects' world
     positions are ``pos`` (V, 3) and faces ``faces`` (F, 3) int32 (of object
-    ``face_obj`` (F,)); ``mvp`` is the camera's view-projection (for the view volume)."""
+    ``face_obj`` (F,)); ``mvp`` is the camera's view-projection (for the view volume).
+    ``empty(name, shape, dtype)`` gives the texel and depth buffers (a Workspace's, so
+    that they are reused from frame to frame; np.empty's by default)."""
+    if empty is None:
+        def empty(name, shape, dtype):
+            return np.empty(shape, dtype)
     lights = [light for light in scene.lights if light.type == "directional"]
     lights += [light for light in scene.lights if light.type == "point"]
     table = np.zeros((len(lights), SL_SIZE))
     cast = np.array([casts_shadow(obj.material) for obj in scene.objects], dtype=bool)
     caster_faces = np.ascontiguousarray(faces[cast[face_obj]]) if faces.shape[0] else faces
     used = np.unique(caster_faces) if caster_faces.shape[0] else np.zeros(0, np.int64)
-    size = scene_size(pos)
-    face_rows, texels = [], []
-    offset = 0
+    face_rows, faces_made = [], []
     for row, light in zip(table, lights):
         spec = light.shadow
         if spec is None or used.shape[0] == 0:
@@ -126,21 +137,28 @@ def build(scene, pos, faces, face_obj, mvp, pool=None, threads=1):
             continue
         row[SL_FACE0] = len(face_rows)
         row[SL_NFACES] = len(made)
-        row[SL_BIAS] = spec.bias * size
+        row[SL_BIAS] = spec.bias
         row[SL_SLOPE] = spec.slope_bias
         row[SL_KERNEL] = spec.kernel
         row[SL_PCF] = 1.0 if spec.filter == "pcf" else 0.0
         if light.type == "point":
             row[SL_X:SL_Z + 1] = light.position
-        for view, proj, frow in made:
-            frow[SF_OFFSET] = offset
-            depth = _draw(proj @ view, pos, caster_faces, spec.resolution, pool, threads)
-            texels.append(_linear_depth(depth, proj, frow[SF_ORTHO] == 1.0).ravel())
-            offset += depth.size
-            face_rows.append(frow)
+        face_rows += [frow for _, _, frow in made]
+        faces_made += made
     if not face_rows:
         return table, np.zeros((0, SF_SIZE)), np.zeros(0)
-    return table, np.array(face_rows), np.concatenate(texels)
+    sizes = [tiled_size(int(frow[SF_RES])) for frow in face_rows]
+    texels = empty("shadow texels", sum(sizes), np.float64)
+    offset = 0
+    for (view, proj, frow), n in zip(faces_made, sizes):
+        res = int(frow[SF_RES])
+        frow[SF_OFFSET] = offset
+        depth = _draw(proj @ view, pos, caster_faces, res, pool, threads,
+                      empty("shadow depth", (res, res), np.float64))
+        _linear_depth(depth, proj[2, 2], proj[2, 3], frow[SF_ORTHO] == 1.0,
+                      texels[offset:offset + n])
+        offset += n
+    return table, np.array(face_rows), texels
 
 
 def _face_row(view, res, ortho, window=(0.0, 0.0, 0.0, 0.0)):
@@ -227,18 +245,41 @@ def _cube_faces(light, spec, pos):
     return out
 
 
-def _linear_depth(depth, proj, ortho):
-    """A map's z/w turned into linear depth along the light's axis (-z_eye)."""
-    a, b = proj[2, 2], proj[2, 3]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if ortho:   # z_ndc = a z_eye + b
-            linear = (b - depth) / a
-        else:       # z_ndc = (a z_eye + b) / -z_eye
-            linear = b / (depth + a)
-    return np.where(np.isfinite(depth), linear, np.inf)
+def tiled_size(res):
+    """Texels a face of side ``res`` takes in the tiled layout (padded to whole tiles)."""
+    side = -(-res // TILE) * TILE
+    return side * side
 
 
-def _draw(light_mvp, pos, faces, res, pool, threads):
+@njit(cache=True, forceinline=True)
+def _texel_index(i, j, res):
+    """Where texel (column i, row j) of a face of side ``res`` sits in its tiled layout."""
+    tiles = (res + TILE - 1) // TILE
+    return (((j // TILE) * tiles + i // TILE) * (TILE * TILE) + (j % TILE) * TILE
+            + i % TILE)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _linear_depth(depth, a, b, ortho, out):
+    """out (tiled_size(res),) = a map's z/w (res, res) as linear depth along the light's
+    axis (-z_eye), +inf where nothing was drawn (and in the padding), in the tiled
+    layout; a, b are the projection's z row (orthographic z_ndc = a z_eye + b;
+    perspective z_ndc = (a z_eye + b) / -z_eye)."""
+    res = depth.shape[0]
+    out[:] = np.inf
+    for j in range(res):
+        for i in range(res):
+            z = depth[j, i]
+            k = _texel_index(i, j, res)
+            if not np.isfinite(z):
+                out[k] = np.inf
+            elif ortho:
+                out[k] = (b - z) / a
+            else:
+                out[k] = b / (z + a)
+
+
+def _draw(light_mvp, pos, faces, res, pool, threads, depth=None):
     """The (res, res) z/w depth map of ``faces`` seen through ``light_mvp``: the geometry
     stage (no culling) then the visibility kernel, depth only. The one place shadow maps
     are drawn."""
@@ -270,7 +311,7 @@ def _draw(light_mvp, pos, faces, res, pool, threads):
                                  np.empty((nk, 0)))
         screen = np.concatenate([screen, new_screen])
     depth, _ = visibility.draw(screen, tris, res, res, zbuffer=True, ids=False, pool=pool,
-                               threads=threads)
+                               threads=threads, depth=depth)
     return depth
 
 
@@ -315,13 +356,38 @@ def _plane_depth(ortho, i, j, u, v, sx, sy, res, d, gx, gy, npe, mx, my, mz):
     return _clamp(s, d - reach, d + reach)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(inline="always", error_model="numpy")
 def visibility(shadow, light, px, py, pz, nx, ny, nz, ndl):
     """The lit fraction in [0, 1] of point p (unit normal n, N.L = ``ndl`` > 0) for row
     ``light`` of the shadow tables ``shadow`` = (lights, faces, texels); 1 for a light
     without a shadow map. See the module docstring for the receiver plane, the offset
-    and the filters."""
+    and the filters. Inlined into its callers in Numba's IR, as ``_lookup``."""
     lights, faces, texels = shadow
+    return _lookup(lights, faces, texels, light, px, py, pz, nx, ny, nz, ndl)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def visibility_span(shadow, light, span, n, rp, rn, rt, rs):
+    """visibility() for the n pixels of a span (shading.light_span's rows: position rp,
+    normal rn, N.L or 0 in rt): row rs gets each pixel's lit fraction (1 where N.L <= 0)
+    and row rt is multiplied by it, as light_terms multiplies its N.L. One call per
+    span and light: the tables' arrays are taken once here, not once a pixel (a call
+    that takes arrays updates their reference counts, atomics the threads contend for)."""
+    lights, faces, texels = shadow
+    for k in range(n):
+        d = span[rt, k]
+        lit = 1.0
+        if d > 0.0:
+            lit = _lookup(lights, faces, texels, light, span[rp, k], span[rp + 1, k],
+                          span[rp + 2, k], span[rn, k], span[rn + 1, k], span[rn + 2, k], d)
+        span[rs, k] = lit
+        span[rt, k] = d * lit
+
+
+@njit(inline="always", error_model="numpy")
+def _lookup(lights, faces, texels, light, px, py, pz, nx, ny, nz, ndl):
+    """visibility()'s body, inlined into its callers in Numba's IR (no call, so no
+    reference counting of the tables per pixel)."""
     nfaces = int(lights[light, SL_NFACES])
     if nfaces == 0:
         return 1.0
@@ -361,9 +427,10 @@ def visibility(shadow, light, px, py, pz, nx, ny, nz, ndl):
         npe = mx * ex + my * ey + mz * ez   # n . p, in eye space (the light at 0)
         gx = gy = 0.0
         texel = sx
-    # The offset: bias (world) + slope_bias texels / cos(incidence), clamped.
-    secant = 1.0 / ndl if ndl > 1.0 / MAX_SECANT else MAX_SECANT
-    offset = lights[light, SL_BIAS] + lights[light, SL_SLOPE] * texel * secant
+    # The offset: bias + slope_bias tan(incidence) texels, tan clamped.
+    tangent = math.sqrt(max(1.0 - ndl * ndl, 0.0)) / ndl if ndl > 0.0 else MAX_TAN
+    offset = texel * (lights[light, SL_BIAS]
+                      + lights[light, SL_SLOPE] * min(tangent, MAX_TAN))
     # Depth of the receiver plane under texel (i, j) (_plane_depth), less the offset.
     if lights[light, SL_PCF] == 0.0:
         i = int(math.floor(u))
@@ -375,7 +442,7 @@ def visibility(shadow, light, px, py, pz, nx, ny, nz, ndl):
             return 1.0
         plane = _plane_depth(ortho, i, j, u, v, sx, sy, res, d, gx, gy, npe, mx, my,
                              mz) - offset
-        return 1.0 if texels[base + j * res + i] >= plane else 0.0
+        return 1.0 if texels[base + _texel_index(i, j, res)] >= plane else 0.0
     k = int(lights[light, SL_KERNEL])
     # The taps sit at u + t, t = -(k-1)/2 .. (k-1)/2; tap t's bilinear footprint starts
     # at column floor(u + t - 0.5). Together: columns i0 .. i0 + k with weights
@@ -403,7 +470,7 @@ def visibility(shadow, light, px, py, pz, nx, ny, nz, ndl):
             ii = min(max(i, 0), res - 1)
             plane = _plane_depth(ortho, i, j, u, v, sx, sy, res, d, gx, gy, npe, mx, my,
                                  mz) - offset
-            if texels[base + jj * res + ii] >= plane:
+            if texels[base + _texel_index(ii, jj, res)] >= plane:
                 lit += w
     return lit / total
 

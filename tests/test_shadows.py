@@ -42,7 +42,7 @@ def scene(shadow=True, light=None, shading_mode="phong", ground_cells=1, occlude
 
 def test_shadow_true_takes_the_documented_defaults():
     light = scene(True).lights[1]
-    assert light.shadow == renderer.scene.model.ShadowSpec(2048, 0.0005, 1.0, "pcf", 3)
+    assert light.shadow == renderer.scene.model.ShadowSpec(2048, 1.0, 1.0, "pcf", 3)
     point = scene(True, {"type": "point", "position": [1, 3, 1]}).lights[1]
     assert point.shadow.resolution == 1024
     assert scene(False).lights[1].shadow is None
@@ -55,6 +55,7 @@ def test_shadow_true_takes_the_documented_defaults():
     ({"filter": "gauss"}, "lights[1].shadow.filter", "none, pcf"),
     ({"kernel": 0}, "lights[1].shadow.kernel", "0"),
     ({"bias": -1}, "lights[1].shadow.bias", "-1"),
+    ({"bias": 101}, "lights[1].shadow.bias", "101"),
     ({"resolutoin": 512}, "lights[1].shadow.resolutoin", "did you mean 'resolution'"),
     ("yes", "lights[1].shadow", "expected true, false or a mapping"),
 ])

@@ -119,19 +119,23 @@ def visibility_kernel(zbuffer, ids):
     return njit(cache=True, nogil=True, error_model="numpy")(visibility_bands)
 
 
-def draw(screen, tris, width, height, zbuffer=True, ids=True, pool=None, threads=1):
+def draw(screen, tris, width, height, zbuffer=True, ids=True, pool=None, threads=1,
+         depth=None):
     """The visibility pass over a whole image: (depth, tri_ids).
 
     screen : (N, 4) float64 window-space vertices for a ``width`` x ``height`` image
     tris   : (T, 3) int32, in drawing order (the painter's order without ``zbuffer``)
     pool, threads : a ThreadPoolExecutor and how many threads share the bands, or None
+    depth  : an (H, W) float64 C-contiguous array to draw the depth into (a reused
+             buffer: shadow maps), or None for a new one
     Returns depth (H, W) float64 z/w (+inf where nothing is drawn) and tri_ids (H, W)
     int32 (-1 where nothing is drawn), or None without ``ids``.
     """
     screen = np.ascontiguousarray(screen, dtype=np.float64)
     tris = np.ascontiguousarray(tris, dtype=np.int32)
     band_start, band_tris = banding.bin_triangles(screen, tris, height, pool, threads)
-    depth = np.empty((height, width))
+    if depth is None:
+        depth = np.empty((height, width))
     tri_ids = np.empty((height, width) if ids else (1, 1), np.int32)
     kernel = visibility_kernel(zbuffer, ids)
     n_bands = band_start.shape[0] - 1

@@ -81,15 +81,15 @@ class ShadowSpec:
     """A light's shadow map (``shadow: true`` or a mapping; see renderer/shadows.py).
 
     resolution : texels a side (a point light: of each of its cube's six faces)
-    bias       : constant depth offset, as a fraction of the scene's size (the diagonal
-                 of its bounding box)
-    slope_bias : depth offset in shadow-map texels times tan(angle of incidence), the
+    bias       : constant depth offset, in texels of the map (its world size where the
+                 point is looked up)
+    slope_bias : depth offset in texels times tan(angle of incidence), the
                  slope-scaled part that keeps grazing surfaces free of acne
     filter     : none (one texel) or pcf (kernel x kernel taps, each bilinear-weighted)
     """
 
     resolution: int
-    bias: float = 0.0005
+    bias: float = 1.0
     slope_bias: float = 1.0
     filter: str = "pcf"
     kernel: int = 3

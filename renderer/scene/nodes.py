@@ -230,7 +230,7 @@ def _shadow_keys(kind):
     low, high = SHADOW_RESOLUTIONS[kind]
     return {
         "resolution": lambda v, w: _integer(v, w, low, high),
-        "bias": lambda v, w: _number(v, w, 0, 1),
+        "bias": lambda v, w: _number(v, w, 0, 100),
         "slope_bias": lambda v, w: _number(v, w, 0, 100),
         "filter": lambda v, w: _choice(v, w, SHADOW_FILTERS),
         "kernel": lambda v, w: _integer(v, w, *SHADOW_KERNELS),

@@ -31,7 +31,8 @@ The package's modules:
   ``coverage`` (random triangles), ``depth`` (depth precision, the eye plane, the camera
   inside a mesh), ``scale`` (huge and tiny triangles, world scale), ``lighting``
   (shading against the Phong formula), ``inputs`` (input errors), ``sampling``
-  (textures and float32 samples).
+  (textures and float32 samples), ``shadows`` (shadow maps against the ray-cast shadow:
+  a light edge-on to a plane, a contact, a light inside a closed mesh, a huge scene).
 
 Each case returns a Result; the property string says what is asserted, the figure
 what was measured.
@@ -65,6 +66,9 @@ from .inputs import (
 from .sampling import (
     UV_OFFSETS, precision_samples, texture_1x1, texture_large_uv, texture_lod_extremes,
 )
+from .shadows import (
+    SHADOW_AGREEMENT, shadow_contact, shadow_edge_on, shadow_large_scene, shadow_light_inside,
+)
 
 
 # ============================================================================= running
@@ -76,7 +80,8 @@ CASES = (
     huge_triangles_kernel, huge_triangles_pipeline, tiny_triangles, world_scale,
     shading_shininess, shading_zero_normals, shading_light_at_surface, light_direction_zero,
     light_direction_scale, nonfinite_vertices, texture_large_uv, texture_lod_extremes,
-    texture_1x1, precision_samples,
+    texture_1x1, precision_samples, shadow_edge_on, shadow_contact, shadow_light_inside,
+    shadow_large_scene,
 )
 
 
