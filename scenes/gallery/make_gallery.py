@@ -40,8 +40,11 @@ CAPTIONS = {
     "heavy": "the benchmark: 1920x1080, a 104,000-triangle torus knot, Phong, two lights",
     "shadows": "shadow maps: a sun (one orthographic map) and a point light (a cube of "
                "six), shadowing flat faces, gouraud vertices and phong pixels",
-    "mixed_lights": "ambient, directional and two coloured point lights, one attenuated",
+    "color_srgb": "sRGB output and sRGB colour textures, a bright sun tone mapped (Reinhard)",
+    "mixed_lights": "ambient, directional and two coloured point lights, one attenuated; "
+                    "Reinhard's tone map keeps the brightest light from clipping",
     "near_clip": "the camera inside an inside-out torus, a cube crossing the near plane",
+    "opencv_camera": "a calibrated OpenCV camera (K, R, t), its principal point off centre",
     "obj_mesh": "an OBJ file written by the project: polygons, negative indices, groups, "
                 "flat shading",
     "orthographic": "the orthographic projection, lit by the default headlight",
