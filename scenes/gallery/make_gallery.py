@@ -40,6 +40,7 @@ CAPTIONS = {
     "heavy": "the benchmark: 1920x1080, a 104,000-triangle torus knot, Phong, two lights",
     "shadows": "shadow maps: a sun (one orthographic map) and a point light (a cube of "
                "six), shadowing flat faces, gouraud vertices and phong pixels",
+    "shadows_point": "a lamp's cube of six shadow maps, hard-edged, shadows cast every way",
     "color_srgb": "sRGB output and sRGB colour textures, a bright sun tone mapped (Reinhard)",
     "mixed_lights": "ambient, directional and two coloured point lights, one attenuated; "
                     "Reinhard's tone map keeps the brightest light from clipping",

@@ -303,3 +303,59 @@ def shadow_agreement(scene, surface=None, casters=None):
         out.append({"light": index, "pixels": int(p.shape[0]), "agree": agree,
                     "rmse": rmse, "exact": exact, "mapped": mapped})
     return out
+
+
+#: The resolutions and filters of :func:`agreement_table`.
+TABLE_RESOLUTIONS = (256, 512, 1024, 2048, 4096)
+TABLE_FILTERS = (("none", 1), ("pcf", 3))
+
+
+def agreement_table(paths, resolutions=TABLE_RESOLUTIONS, filters=TABLE_FILTERS):
+    """Rows (scene, light index, light type, filter, resolution, pixels, agreement,
+    RMSE of the lit fraction) for every shadowed light of each scene file, each light
+    set to each resolution and filter (its bias as the scene gives it)."""
+    import json
+    import pathlib
+
+    import renderer
+
+    rows = []
+    for path in paths:
+        base = renderer.load_scene(path)
+        surface = surface_points(base)
+        casters = caster_triangles(base)
+        for name, kernel in filters:
+            for res in resolutions:
+                sets = []
+                for k, light in enumerate(base.lights):
+                    spec = getattr(light, "shadow", None)
+                    if spec is None:
+                        continue
+                    value = {"resolution": min(res, 4096 if light.type == "point" else 8192),
+                             "bias": spec.bias, "slope_bias": spec.slope_bias,
+                             "filter": name, "kernel": kernel}
+                    sets.append(f"lights[{k}].shadow={json.dumps(value)}")
+                scene = renderer.load_scene(path, sets)
+                for r in shadow_agreement(scene, surface, casters):
+                    label = name if name == "none" else f"{name} {kernel}x{kernel}"
+                    rows.append((pathlib.Path(path).stem, r["light"],
+                                 scene.lights[r["light"]].type, label, res, r["pixels"],
+                                 r["agree"], r["rmse"]))
+    return rows
+
+
+def main(argv=None):
+    """``python -m renderer.diagnostics.accuracy.shadowing SCENE...``: the agreement of
+    each shadowed light's map with the ray-cast shadow, per resolution and filter."""
+    import sys
+
+    paths = sys.argv[1:] if argv is None else argv
+    print("| scene | light | filter | resolution | pixels | agree | RMSE (lit fraction) |")
+    print("|---|---|---|---:|---:|---:|---:|")
+    for scene, k, kind, filt, res, pixels, agree, rmse in agreement_table(paths):
+        print(f"| {scene} | {k} ({kind}) | {filt} | {res} | {pixels} | "
+              f"{100 * agree:.3f}% | {rmse:.4f} |")
+
+
+if __name__ == "__main__":
+    main()
