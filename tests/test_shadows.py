@@ -262,3 +262,13 @@ def test_a_point_light_inside_a_closed_mesh_lights_only_its_inside():
     data["camera"] = {"eye": [0, 0, 0.5], "target": [0, 0, -1], "fov": 60}
     inside = shadowing.shadow_agreement(scene_from_dict(data))[0]
     assert inside["exact"].all() and np.all(inside["mapped"] == 1.0)
+
+
+def test_validate_names_each_shadowed_light_and_the_stage():
+    from renderer.scene import describe
+    text = "\n".join(describe(scene({"resolution": 512, "filter": "none"})))
+    assert "shadows: lights[1] (directional), one 512x512 map, no filter" in text
+    point = "\n".join(describe(scene(True, {"type": "point", "position": [0, 3, 0]})))
+    assert "a cube of six 1024x1024 maps, pcf 3x3" in point
+    assert "shadows" not in "\n".join(describe(scene(False)))
+    assert any("shadow maps" in line for line in variants.variant_for(scene(True)).describe())

@@ -36,6 +36,13 @@ def describe(scene: Scene) -> list[str]:
         lines.append(f"lights: {counted}")
     else:
         lines.append(f"lights: headlight ({counted})")
+    for index, light in enumerate(scene.lights):
+        spec = getattr(light, "shadow", None)
+        if spec is not None:
+            maps = ("a cube of six " if light.type == "point" else "one ") + (
+                f"{spec.resolution}x{spec.resolution} map" + ("s" if light.type == "point" else ""))
+            kind = "no filter" if spec.filter == "none" else f"pcf {spec.kernel}x{spec.kernel}"
+            lines.append(f"shadows: lights[{index}] ({light.type}), {maps}, {kind}")
     for obj in scene.objects:
         if obj.mesh_path is not None:
             source = f"mesh {_relative(obj.mesh_path, scene.base_dir)}"
