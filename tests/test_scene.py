@@ -566,7 +566,7 @@ def test_unknown_key_without_suggestion(tmp_path):
     ("lights: [{type: point, position: [0, 1, 0], attenuation: [1, -1, 0]}]",
      "lights[0].attenuation: components must be >= 0, got [1, -1, 0]"),
     ("lights: [{type: point, position: [0, 1, 0], direction: [0, 0, 1]}]",
-     "lights[0].direction: unknown key; a point light takes type, color, position, attenuation"),
+     "lights[0].direction: unknown key; a point light takes type, color, position, attenuation, shadow"),
     ("lights: {type: ambient}", "lights: expected a list of lights, got {'type': 'ambient'}"),
     ("materials: {m: {shading: toon}}",
      "materials.m.shading: must be one of unlit, flat, gouraud, phong, phong_map, matcap, got 'toon'"),
