@@ -11,7 +11,11 @@ The digest covers exactly those sources (:func:`kernel_sources`): every module o
 package that imports Numba, and every module of the package those import, followed
 transitively (a constant of ``tolerances.py`` folded into a kernel is part of it). The
 scene loader, the diagnostics, the command line and the benchmarks are not, so editing a
-stability case or a message throws no compiled kernel away.
+stability case or a message throws no compiled kernel away. A diagnostic that compiles
+kernels of its own (the ray-cast shadow reference, diagnostics/accuracy/shadowing.py) is
+no root of the digest either: its kernels depend on its own file, which Numba's time
+stamp covers, and on core modules, which the digest covers (a change there drops every
+cached kernel of the package, the diagnostics' included).
 """
 import hashlib
 import os
@@ -65,7 +69,9 @@ def kernel_sources():
     info = {}
     for path in PACKAGE.rglob("*.py"):
         info[path] = _imports(path)
-    todo = [path for path, (numba, _) in info.items() if numba]
+    diagnostics = PACKAGE / "diagnostics"
+    todo = [path for path, (numba, _) in info.items()
+            if numba and diagnostics not in path.parents]
     chosen = set()
     while todo:
         path = todo.pop()

@@ -182,8 +182,8 @@ def _view_volume_corners(mvp):
 
 
 def _directional_face(light, spec, pos, casters, mvp):
-    """(view, projection, face row) of a directional light's orthographic map, or
-    (None,) when no caster can shade anything the camera sees."""
+    """(view, projection, face row) of a directional light's orthographic map, or None
+    when no caster can shade anything the camera sees."""
     direction = transforms.unit(np.asarray(light.direction, dtype=np.float64))
     lo, hi = _bounds(pos)
     centre = (lo + hi) / 2
@@ -205,7 +205,7 @@ def _directional_face(light, spec, pos, casters, mvp):
         window_lo = np.maximum(window_lo, v_lo[:2])
         window_hi = np.minimum(window_hi, v_hi[:2])
     if np.any(window_hi < window_lo):
-        return (None,)
+        return None
     extent = max(float((window_hi - window_lo).max()), radius * 1e-9)
     margin = extent * WINDOW_MARGIN_TEXELS / spec.resolution
     window_lo = window_lo - margin

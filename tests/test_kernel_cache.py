@@ -30,7 +30,11 @@ def test_the_digest_covers_exactly_the_kernel_sources():
     compiled = {str(p.relative_to(kernel_cache.PACKAGE))
                 for p in kernel_cache.PACKAGE.rglob("*.py")
                 if b"from numba" in p.read_bytes() or b"import numba" in p.read_bytes()}
-    assert compiled and compiled <= names
+    # A diagnostic's own kernels (the ray-cast shadow) are covered by Numba's time stamp
+    # of their file and by the digest of the core they call, and are no root of it.
+    core = {n for n in compiled if not n.startswith("diagnostics/")}
+    assert core and core <= names
+    assert "diagnostics/accuracy/shadowing.py" in compiled
     assert {"tolerances.py", "shading.py", "raster/scanline.py", "textures.py"} <= names
     # Neither the diagnostics nor the scene loader: editing them keeps every kernel.
     assert not any(n.startswith(("diagnostics/", "scene")) for n in names), names

@@ -272,3 +272,21 @@ def test_validate_names_each_shadowed_light_and_the_stage():
     assert "a cube of six 1024x1024 maps, pcf 3x3" in point
     assert "shadows" not in "\n".join(describe(scene(False)))
     assert any("shadow maps" in line for line in variants.variant_for(scene(True)).describe())
+
+
+def test_a_light_whose_casters_shade_nothing_in_view_has_no_map():
+    """The camera looking away from everything: the sun's fitted window is empty, the
+    light gets no map (lit everywhere) and the render is the unshadowed one."""
+    far = {"primitive": {"type": "cube", "size": 0.5},
+           "transform": {"translate": [0, 0.25, 40]}, "material": {"shading": "phong"}}
+    light = {"type": "directional", "direction": [0, -1, 0.2]}
+    s = scene(True, light, occluder=False, extra=[far], eye=(0, 5, 3))
+    s.objects = s.objects[1:]    # the far cube alone, behind the camera
+    from renderer import pipeline, transforms
+    pos, _, _, _, _, faces, face_mat = pipeline._gather(s)
+    cam = s.camera
+    mvp = transforms.projection_matrix(cam, 4 / 3) @ transforms.look_at(cam.eye, cam.target,
+                                                                        cam.up)
+    lights_table, faces_table, _ = shadows.build(s, pos, faces, face_mat, mvp)
+    assert lights_table[0, shadows.SL_NFACES] == 0 and faces_table.shape[0] == 0
+    renderer.render(s)
