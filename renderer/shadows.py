@@ -154,7 +154,7 @@ def build(scene, pos, faces, face_obj, mvp, pool=None, threads=1, empty=None):
         res = int(frow[SF_RES])
         frow[SF_OFFSET] = offset
         depth = _draw(proj @ view, pos, caster_faces, res, pool, threads,
-                      empty("shadow depth", (res, res), np.float64))
+                      lambda name, shape, dtype: empty("shadow " + name, shape, dtype))
         _linear_depth(depth, proj[2, 2], proj[2, 3], frow[SF_ORTHO] == 1.0,
                       texels[offset:offset + n])
         offset += n
@@ -279,7 +279,7 @@ def _linear_depth(depth, a, b, ortho, out):
                 out[k] = b / (z + a)
 
 
-def _draw(light_mvp, pos, faces, res, pool, threads, depth=None):
+def _draw(light_mvp, pos, faces, res, pool, threads, empty=None):
     """The (res, res) z/w depth map of ``faces`` seen through ``light_mvp``: the geometry
     stage (no culling) then the visibility kernel, depth only. The one place shadow maps
     are drawn."""
@@ -311,7 +311,7 @@ def _draw(light_mvp, pos, faces, res, pool, threads, depth=None):
                                  np.empty((nk, 0)))
         screen = np.concatenate([screen, new_screen])
     depth, _ = visibility.draw(screen, tris, res, res, zbuffer=True, ids=False, pool=pool,
-                               threads=threads, depth=depth)
+                               threads=threads, empty=empty)
     return depth
 
 
