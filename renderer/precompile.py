@@ -16,6 +16,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,10 @@ import numpy as np
 WAIT_SECONDS = 600
 
 _pending = {}
+
+#: (start, end) perf_counter times of each wait for a child in this process: compile time
+#: (``scanline render --stats`` reports it apart from the stages).
+waits = []
 
 
 def raster_arguments(variant, sample_dtype=np.float32):
@@ -95,11 +100,13 @@ def wait(variant):
     child = _pending.pop(variant, None)
     if child is None:
         return
+    start = time.perf_counter()
     try:
         child.wait(timeout=WAIT_SECONDS)
     except subprocess.TimeoutExpired:
         child.kill()
         child.wait()
+    waits.append((start, time.perf_counter()))
 
 
 def stop():
@@ -112,15 +119,48 @@ def stop():
         child.wait()
 
 
+def spawn(key, module, argv):
+    """Start ``python -m MODULE ARGV...`` (a compile job of ``scanline compile``) with
+    its output captured; kept with the children :func:`stop` ends."""
+    root = Path(__file__).resolve().parents[1]
+    child = subprocess.Popen([sys.executable, "-m", module, *argv], cwd=root,
+                             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    _pending[key] = child
+    return child
+
+
+def finish(key):
+    """Wait for the job :func:`spawn` started under ``key``: (exit status, stdout,
+    stderr)."""
+    child = _pending[key]
+    out, err = child.communicate()
+    _pending.pop(key, None)
+    return child.returncode, out, err
+
+
+def compiled_functions(call):
+    """Run ``call()``; the number of functions Numba compiled meanwhile (its compile
+    events, callees included: none when everything loaded from the cache)."""
+    from numba.core import event
+
+    with event.install_recorder("numba:compile") as recorded:
+        call()
+    return sum(1 for _, ev in recorded.buffer if ev.is_start)
+
+
 def main(argv=None):
-    """The child: compile the raster kernel of the variant given as a JSON list."""
+    """The child: compile the raster kernel of the variant given as a JSON list; prints
+    a JSON line with the functions compiled and the seconds."""
     from . import variants
     from .raster import scanline
 
     argv = sys.argv[1:] if argv is None else argv
+    start = time.perf_counter()
     variant = variants.Variant(*json.loads(argv[0]))
     kernel = scanline.raster_kernel(variant)
-    kernel(*raster_arguments(variant))
+    compiled = compiled_functions(lambda: kernel(*raster_arguments(variant)))
+    print(json.dumps({"compiled": compiled, "seconds": time.perf_counter() - start}))
     return 0
 
 
