@@ -109,12 +109,14 @@ def scene_size(pos):
     return max(float(np.linalg.norm(pos.max(axis=0) - pos.min(axis=0))), 1e-30)
 
 
-def build(scene, pos, faces, face_obj, mvp, pool=None, threads=1, empty=None):
+def build(scene, pos, faces, face_obj, mvp, pool=None, threads=1, empty=None, cut=None):
     """The shadow tables (lights, faces, texels) of ``scene``, whose objects' world
     positions are ``pos`` (V, 3) and faces ``faces`` (F, 3) int32 (of object
     ``face_obj`` (F,)); ``mvp`` is the camera's view-projection (for the view volume).
     ``empty(name, shape, dtype)`` gives the texel and depth buffers (a Workspace's, so
-    that they are reused from frame to frame; np.empty's by default)."""
+    that they are reused from frame to frame; np.empty's by default). ``cut``: None, or
+    (uvs (V, 2), the material table, the TexturePack arrays) when some material is cut
+    by alpha (_draw's alpha test)."""
     if empty is None:
         def empty(name, shape, dtype):
             return np.empty(shape, dtype)
@@ -123,6 +125,9 @@ def build(scene, pos, faces, face_obj, mvp, pool=None, threads=1, empty=None):
     table = np.zeros((len(lights), SL_SIZE))
     cast = np.array([casts_shadow(obj.material) for obj in scene.objects], dtype=bool)
     caster_faces = np.ascontiguousarray(faces[cast[face_obj]]) if faces.shape[0] else faces
+    if cut is not None:
+        caster_mat = np.ascontiguousarray(face_obj[cast[face_obj]], dtype=np.int32)
+        cut = (caster_mat,) + tuple(cut)
     used = np.unique(caster_faces) if caster_faces.shape[0] else np.zeros(0, np.int64)
     face_rows, faces_made = [], []
     for row, light in zip(table, lights):
@@ -154,7 +159,7 @@ def build(scene, pos, faces, face_obj, mvp, pool=None, threads=1, empty=None):
         res = int(frow[SF_RES])
         frow[SF_OFFSET] = offset
         depth = _draw(proj @ view, pos, caster_faces, res, pool, threads,
-                      lambda name, shape, dtype: empty("shadow " + name, shape, dtype))
+                      lambda name, shape, dtype: empty("shadow " + name, shape, dtype), cut)
         _linear_depth(depth, proj[2, 2], proj[2, 3], frow[SF_ORTHO] == 1.0,
                       texels[offset:offset + n])
         offset += n
@@ -279,10 +284,13 @@ def _linear_depth(depth, a, b, ortho, out):
                 out[k] = b / (z + a)
 
 
-def _draw(light_mvp, pos, faces, res, pool, threads, empty=None):
+def _draw(light_mvp, pos, faces, res, pool, threads, empty=None, cut=None):
     """The (res, res) z/w depth map of ``faces`` seen through ``light_mvp``: the geometry
     stage (no culling) then the visibility kernel, depth only. The one place shadow maps
-    are drawn."""
+    are drawn. ``cut``: None, or (face materials (F,) int32, uvs (V, 2), the material
+    table, the TexturePack arrays) for a scene with alpha-cut materials: the texture
+    coordinates go through clipping and the visibility kernel's alpha test
+    (visibility.AlphaTest) drops the cut-away fragments, so that they cast nothing."""
     from . import geometry, shading
     from .raster import visibility
 
@@ -292,26 +300,39 @@ def _draw(light_mvp, pos, faces, res, pool, threads, empty=None):
     ndc = np.empty((nv, 2))
     geometry.run_chunks(pool, threads, nv, lambda lo, hi: geometry.project_and_code(
         pos, light_mvp, lo, hi, clip, codes, ndc))
-    no_attrs = np.zeros((nv, 0))
     nf = faces.shape[0]
+    if cut is None:
+        attrs = np.zeros((nv, 0))
+        face_mat = np.zeros(nf, np.int32)
+        materials = np.zeros((1, shading.MAT_SIZE))
+    else:
+        face_mat, uvs, materials, pack = cut
+        attrs = np.ascontiguousarray(uvs, dtype=np.float64)
     zeros3 = np.zeros(3)
-    tris, _, _, new_clip, new_attrs, _ = geometry.cull_and_clip(
-        clip, no_attrs, faces, np.zeros(nf, np.int32), np.arange(nf, dtype=np.int64), pos,
-        np.zeros((1, shading.MAT_SIZE)), geometry.CULL_NONE, zeros3, zeros3, False, zeros3,
-        np.zeros((0, 6)), np.zeros((0, 9)), False, pool, threads, codes, ndc,
-        has_const=False, order_is_faces=True)
+    tris, _, tri_mat, new_clip, new_attrs, _ = geometry.cull_and_clip(
+        clip, attrs, faces, face_mat, np.arange(nf, dtype=np.int64), pos, materials,
+        geometry.CULL_NONE, zeros3, zeros3, False, zeros3, np.zeros((0, 6)),
+        np.zeros((0, 9)), False, pool, threads, codes, ndc, has_const=False,
+        order_is_faces=True)
+    na = attrs.shape[1]
     screen = np.empty((nv, 4))
-    sattrs = np.empty((nv, 0))
+    sattrs = np.empty((nv, na))
+    # Perspective-correct: the alpha test reads u q and v q (an orthographic map has q = 1).
     geometry.run_chunks(pool, threads, nv, lambda lo, hi: geometry.screen_vertices(
-        clip, no_attrs, res, res, False, lo, hi, screen, sattrs))
+        clip, attrs, res, res, True, lo, hi, screen, sattrs))
     nk = new_clip.shape[0]
     if nk:
         new_screen = np.empty((nk, 4))
-        geometry.screen_vertices(new_clip, new_attrs, res, res, False, 0, nk, new_screen,
-                                 np.empty((nk, 0)))
+        new_sattrs = np.empty((nk, na))
+        geometry.screen_vertices(new_clip, new_attrs, res, res, True, 0, nk, new_screen,
+                                 new_sattrs)
         screen = np.concatenate([screen, new_screen])
+        sattrs = np.concatenate([sattrs, new_sattrs])
+    alpha = None
+    if cut is not None:
+        alpha = visibility.AlphaTest(np.ascontiguousarray(sattrs), tri_mat, materials, pack)
     depth, _ = visibility.draw(screen, tris, res, res, zbuffer=True, ids=False, pool=pool,
-                               threads=threads, empty=empty)
+                               threads=threads, empty=empty, alpha=alpha)
     return depth
 
 

@@ -98,6 +98,10 @@ class Variant(NamedTuple):
     srgb: bool = False         # pixels encoded to sRGB (image.color_space: srgb)
     reinhard: bool = False     # tone map c / (1 + c) (image.tonemap: reinhard)
     exposed: bool = False      # colour scaled by 2^exposure (image.exposure != 0)
+    # Transparency (SCENE_FORMAT.md version 2): off unless a material asks for it.
+    blend: bool = False        # some material is transparent: blended, no depth write
+    alpha_test: bool = False   # some material has an alpha_cutoff: fragments discarded
+    alpha_map: bool = False    # some colour texture has alpha: its alpha map fetched
     # The lighting's (geometry stage and raster kernel):
     has_shadow: bool = False   # some light casts shadows onto lit triangles (shadow maps)
 
@@ -182,6 +186,13 @@ class Variant(NamedTuple):
                                            ("Reinhard tone map", self.reinhard),
                                            ("sRGB encoding", self.srgb)) if on]
             lines.append("resolve in linear light, then " + ", ".join(steps))
+        if self.blend:
+            lines.append("transparent triangles drawn last, farthest first, blended"
+                         + (" without writing depth" if self.zbuffer else ""))
+        if self.alpha_test:
+            lines.append("alpha test (alpha_cutoff): fragments below it discarded")
+        if self.alpha_map:
+            lines.append("texture alpha (premultiplied colour, alpha map fetched)")
         return lines
 
 
@@ -271,5 +282,9 @@ def variant_for(scene):
         srgb=scene.image.color_space == "srgb",
         reinhard=scene.image.tonemap == "reinhard",
         exposed=scene.image.exposure != 0.0,
+        blend=any(getattr(obj.material, "transparent", False) for obj in scene.objects),
+        alpha_test=any(getattr(obj.material, "alpha_cutoff", None) is not None
+                       for obj in scene.objects),
+        alpha_map=any(getattr(obj.material, "alpha_map", False) for obj in scene.objects),
         has_shadow=shadow,
     )
