@@ -290,3 +290,41 @@ def test_a_light_whose_casters_shade_nothing_in_view_has_no_map():
     lights_table, faces_table, _ = shadows.build(s, pos, faces, face_mat, mvp)
     assert lights_table[0, shadows.SL_NFACES] == 0 and faces_table.shape[0] == 0
     renderer.render(s)
+
+
+def test_alpha_cut_fragments_cast_and_cut_away_ones_do_not():
+    """A leaf cut by alpha over the ground, the sun straight above: the ground under the
+    leaf's opaque middle is shadowed, under its cut-away corner lit (the visibility
+    kernel's alpha test in the shadow pass); the same quad opaque shadows both."""
+    import pathlib
+    leaf_png = pathlib.Path(__file__).resolve().parents[1] / "scenes" / "textures" / "leaf.png"
+
+    def leaf_scene(cutoff):
+        material = {"texture": {"image": str(leaf_png), "alpha": True}, "diffuse": [1, 1, 1]}
+        if cutoff:
+            material["alpha_cutoff"] = 0.5
+        quad = {"primitive": {"type": "plane", "size": 1.0},
+                "transform": {"translate": [0, 1.0, 0]}, "material": material}
+        return scene({"resolution": 1024, "filter": "none"},
+                      {"type": "directional", "direction": [0, -1, 0]}, occluder=False,
+                      extra=[quad], eye=(0, 4, 4))
+
+    from renderer import pipeline, transforms
+    points = np.array([[0.0, 0, 0], [0.47, 0, 0.47]])
+    up = np.array([[0.0, 1, 0]] * 2)
+    for cutoff, want in ((True, [0.0, 1.0]), (False, [0.0, 0.0])):
+        s = leaf_scene(cutoff)
+        pos, _, uvs, _, _, faces, face_mat = pipeline._gather(s)
+        cam = s.camera
+        mvp = transforms.projection_matrix(cam, 4 / 3) @ transforms.look_at(
+            cam.eye, cam.target, cam.up)
+        materials = pipeline._material_table(s)
+        view_rot = np.ascontiguousarray(transforms.look_at(cam.eye, cam.target, cam.up)[:3, :3])
+        ambient, dirl, _ = shading.light_tables(s.lights)
+        pack, _ = pipeline._texture_pack(s, materials, view_rot, ambient, dirl)
+        cut = (uvs, materials, pack.arrays) if cutoff else None
+        table = shadows.build(s, pos, faces, face_mat, mvp, cut=cut)
+        out = np.empty(2)
+        shadows.visibility_many(table, 0, points, up, np.ones(2), out)
+        assert out.tolist() == want, (cutoff, out)
+    renderer.render(leaf_scene(True))
