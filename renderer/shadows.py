@@ -15,7 +15,8 @@ no triangle ids, no shading code compiled in) after the geometry stage
 (renderer/geometry.py: project, classify and clip with the light's view-projection, no
 culling, since open meshes and single-sided planes must cast from either side). Casters
 are the opaque objects: a transparent material (opacity below 1 and no alpha cut) casts
-no shadow. Map texels hold the linear depth along the light's axis (+inf where nothing
+no shadow, and with alpha-cut materials the visibility kernel's alpha test drops their
+cut-away fragments (``cut``). Map texels hold the linear depth along the light's axis (+inf where nothing
 is drawn). ``_draw`` is the one place that calls the visibility kernel.
 
 The lookup, ``visibility(shadow, light, p, n, ndl)``, is a compiled device function the
