@@ -54,6 +54,8 @@ import numpy as np
 from numba import njit
 
 from . import transforms
+from .tolerances import (MIN_SCENE_LENGTH, POINT_SHADOW_NEAR, SHADOW_DEPTH_PAD,
+                         SHADOW_MIN_EXTENT, SHADOW_MIN_WINDOW_FRACTION)
 
 # Light rows.
 SL_FACE0, SL_NFACES, SL_BIAS, SL_SLOPE, SL_KERNEL, SL_PCF, SL_X, SL_Y, SL_Z = range(9)
@@ -104,10 +106,10 @@ def empty_tables():
 
 
 def scene_size(pos):
-    """The diagonal of the bounding box of world positions ``pos`` (at least 1e-30)."""
+    """The diagonal of the bounding box of world positions ``pos`` (at least MIN_SCENE_LENGTH)."""
     if pos.shape[0] == 0:
         return 1.0
-    return max(float(np.linalg.norm(pos.max(axis=0) - pos.min(axis=0))), 1e-30)
+    return max(float(np.linalg.norm(pos.max(axis=0) - pos.min(axis=0))), MIN_SCENE_LENGTH)
 
 
 def build(scene, pos, faces, face_obj, mvp, pool=None, threads=1, empty=None, cut=None):
@@ -193,7 +195,7 @@ def _directional_face(light, spec, pos, casters, mvp):
     direction = transforms.unit(np.asarray(light.direction, dtype=np.float64))
     lo, hi = _bounds(pos)
     centre = (lo + hi) / 2
-    radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-30)
+    radius = max(float(np.linalg.norm(hi - lo)) / 2, MIN_SCENE_LENGTH)
     helper = np.array([0.0, 1.0, 0.0]) if abs(direction[1]) < 0.9 else np.array([1.0, 0.0, 0.0])
     view = transforms.look_at(centre - 2 * radius * direction, centre, helper)
 
@@ -212,14 +214,14 @@ def _directional_face(light, spec, pos, casters, mvp):
         window_hi = np.minimum(window_hi, v_hi[:2])
     if np.any(window_hi < window_lo):
         return None
-    extent = max(float((window_hi - window_lo).max()), radius * 1e-9)
+    extent = max(float((window_hi - window_lo).max()), radius * SHADOW_MIN_EXTENT)
     margin = extent * WINDOW_MARGIN_TEXELS / spec.resolution
     window_lo = window_lo - margin
-    window_hi = np.maximum(window_hi, window_lo + extent * 1e-6) + margin
+    window_hi = np.maximum(window_hi, window_lo + extent * SHADOW_MIN_WINDOW_FRACTION) + margin
     # Depth range: the casters', a little wider (depth is z_eye negated).
     near = -c_hi[2]
     far = -c_lo[2]
-    pad = max(far - near, radius) * 1e-3
+    pad = max(far - near, radius) * SHADOW_DEPTH_PAD
     near, far = near - pad, far + pad
     proj = np.zeros((4, 4))
     proj[0, 0] = 2 / (window_hi[0] - window_lo[0])
@@ -240,8 +242,8 @@ def _cube_faces(light, spec, pos):
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                         for z in (lo[2], hi[2])])
     far = float(np.linalg.norm(corners - q, axis=1).max()) * 1.01
-    far = max(far, 1e-30)
-    near = far * 1e-5
+    far = max(far, MIN_SCENE_LENGTH)
+    near = far * POINT_SHADOW_NEAR
     proj = transforms.perspective(90.0, 1.0, near, far)
     out = []
     for axis, up in CUBE_FACES:

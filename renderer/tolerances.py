@@ -51,3 +51,28 @@ MAX_LOD_RHO2 = 1e300
 #: The squared radius below which a light map's texel centre is not pushed onto the unit
 #: circle by r = sqrt(max(r^2, this)): keeps the division finite at the centre texel.
 MIN_LIGHT_MAP_R2 = 1e-300
+#: A length below which a scene's size, a shadow map's fitting radius or a point light's
+#: far distance is taken as this instead: keeps the divisions that follow finite for a
+#: scene of one point.
+MIN_SCENE_LENGTH = 1e-30
+#: A directional light's shadow window is at least this fraction of the scene's radius
+#: wide (a caster seen edge-on has no width), and at least SHADOW_MIN_WINDOW_FRACTION of
+#: its own extent on its narrow side.
+SHADOW_MIN_EXTENT = 1e-9
+SHADOW_MIN_WINDOW_FRACTION = 1e-6
+#: A directional light's map depth range is the casters' widened by this fraction of
+#: itself (or of the scene's radius) at each end, so that no caster lies on a clip plane.
+SHADOW_DEPTH_PAD = 1e-3
+#: A point light's cube faces put their near plane at this fraction of the far one: 1e5
+#: is well within the float64 depth the maps are drawn in.
+POINT_SHADOW_NEAR = 1e-5
+#: The ray-cast shadow reference (diagnostics): a shadow ray starts this fraction of the
+#: scene's size past its surface point; a pixel faces the light where the geometric N.L
+#: exceeds SHADOW_FACING (an edge-on face gets no diffuse light whatever its shadow
+#: says, and its ray grazes its own surface); the triangle grid is padded by
+#: SHADOW_GRID_PAD of its extent.
+SHADOW_RAY_START = 1e-7
+SHADOW_FACING = 1e-6
+SHADOW_GRID_PAD = 1e-6
+#: The floor of a vector norm that is divided by (a zero vector stays zero).
+MIN_NORM = 1e-300

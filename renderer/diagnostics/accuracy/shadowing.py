@@ -23,15 +23,16 @@ from numba import njit
 
 from ... import geometry, pipeline, shading, shadows, transforms
 from ...raster import visibility as vis_kernel
+from ...tolerances import MIN_NORM, SHADOW_FACING, SHADOW_GRID_PAD, SHADOW_RAY_START
 
 #: Where a shadow ray starts, as a fraction of the scene's size past the surface point.
-RAY_START = 1e-7
+RAY_START = SHADOW_RAY_START
 #: Cells a side of the grid that bins the triangles per light face.
 GRID = 96
 #: Pixels count as facing a light where the geometric N.L exceeds this: a face exactly
 #: edge-on to the light (N.L = 0 up to the rounding of its unprojected vertices) gets no
 #: diffuse light whatever its shadow says, and its ray grazes its own surface.
-FACING = 1e-6
+FACING = SHADOW_FACING
 
 
 @njit(cache=True, nogil=True)
@@ -189,7 +190,7 @@ def lit_by_ray(scene, light, points, tris=None, size=None):
         helper = np.array([0.0, 1.0, 0.0]) if abs(d[1]) < 0.9 else np.array([1.0, 0.0, 0.0])
         view = transforms.look_at(centre - d, centre, helper)
         ls = corners @ view[:3, :3].T + view[:3, 3]
-        pad = 1e-6 * max(float(np.ptp(ls[:, :2])), 1e-300)
+        pad = SHADOW_GRID_PAD * max(float(np.ptp(ls[:, :2])), MIN_NORM)
         window = np.array([ls[:, 0].min() - pad, ls[:, 0].max() + pad,
                            ls[:, 1].min() - pad, ls[:, 1].max() + pad])
         views, orthos, windows = [view], [True], [window]
@@ -250,7 +251,7 @@ def surface_points(scene):
     verts = hom[:, :3] / hom[:, 3:4]
     t = tris[ids[mask]]
     n = np.cross(verts[t[:, 1]] - verts[t[:, 0]], verts[t[:, 2]] - verts[t[:, 0]])
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), MIN_NORM)
     if cam.projection == "orthographic":
         toward = np.broadcast_to(transforms.unit(cam.eye - cam.target), points.shape)
     else:
@@ -264,7 +265,7 @@ def _toward_light(light, points):
         return np.broadcast_to(-transforms.unit(np.asarray(light.direction, float)),
                                points.shape)
     d = np.asarray(light.position, dtype=np.float64) - points
-    return d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
+    return d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), MIN_NORM)
 
 
 def shadow_agreement(scene, surface=None, casters=None):
