@@ -57,12 +57,7 @@ def output_for(template, name, frame, frames_of_scene):
     if template.endswith(("/", os.sep)) or os.path.isdir(template):
         stem = name if frames_of_scene == 1 else f"{name}_{frame:04d}"
         return os.path.join(template, stem + ".png")
-    try:
-        return template.format(scene=name, frame=frame)
-    except (KeyError, IndexError, ValueError) as err:
-        raise OutputError(f"-o {template}: cannot use this template "
-                          f"({type(err).__name__}: {err}); it may name {{scene}} and "
-                          "{frame}") from err
+    return _format(template, f"-o {template}", name, frame)
 
 
 def plan(loaded, template, frames, aovs=(), depth_scale=1000.0):
@@ -138,10 +133,16 @@ def plan(loaded, template, frames, aovs=(), depth_scale=1000.0):
 
 def _aov_path(template, output, name, frame):
     """The file of one frame's output ``output`` from its ``--aov`` template."""
+    return _format(template, f"--aov {output}={template}", name, frame)
+
+
+def _format(template, option, name, frame):
+    """``template`` with the scene's name and the frame number filled in; a template
+    that cannot take them is an OutputError naming ``option``."""
     try:
         return template.format(scene=name, frame=frame)
     except (KeyError, IndexError, ValueError) as err:
-        raise OutputError(f"--aov {output}={template}: cannot use this template "
+        raise OutputError(f"{option}: cannot use this template "
                           f"({type(err).__name__}: {err}); it may name {{scene}} and "
                           "{frame}") from err
 

@@ -44,7 +44,7 @@ import numpy as np
 from numba import njit
 
 from . import geometry, shading
-from .raster import scanline, visibility
+from .raster import resolve, scanline, visibility
 from .raster.scanline import plane_gradient, sort_by_y
 from .kinds import OUTPUT_NAMES
 from .shading import FLAT, MAT_MODE, MATCAP, PHONG, PHONG_MAP
@@ -270,28 +270,6 @@ def coverage(ids, tri_mat, opacity, s, out, j0, j1):
             out[j, i] = acc * scale
 
 
-@njit(cache=True, nogil=True)
-def box_mean(colour, s, out, j0, j1):
-    """linear rows [j0, j1) of ``out`` (H, W, 3) float32: the mean of each pixel's
-    s x s colour samples, as they are (no clamp)."""
-    width = out.shape[1]
-    if s == 1:   # a copy, as flat runs (vectorised)
-        flat_in = colour.reshape(-1)
-        flat_out = out.reshape(-1)
-        for k in range(j0 * width * 3, j1 * width * 3):
-            flat_out[k] = flat_in[k]
-        return
-    scale = 1.0 / (s * s)
-    for j in range(j0, j1):
-        for i in range(width):
-            for c in range(3):
-                acc = 0.0
-                for dj in range(s):
-                    for di in range(s):
-                        acc += colour[j * s + dj, i * s + di, c]
-                out[j, i, c] = acc * scale
-
-
 def _rows(pool, threads, height, work):
     """work(j0, j1) over shares of the rows, in ``pool``'s threads when given."""
     geometry.run_chunks(pool, threads, height, work)
@@ -334,7 +312,7 @@ def compute(names, scene, flags, proj, clip, codes, ndc, order, gathered, opos, 
 
     if "linear" in names:
         linear = np.empty((height, width, 3), np.float32)
-        _rows(pool, threads, height, lambda j0, j1: box_mean(colour, s, linear, j0, j1))
+        _rows(pool, threads, height, lambda j0, j1: resolve.linear_rows(colour, s, linear, j0, j1))
         out["linear"] = linear
         lap("linear")
     need_pixels = any(n in names for n in ("depth", "normal", "object_id", "uv"))
