@@ -102,6 +102,8 @@ class Variant(NamedTuple):
     blend: bool = False        # some material is transparent: blended, no depth write
     alpha_test: bool = False   # some material has an alpha_cutoff: fragments discarded
     alpha_map: bool = False    # some colour texture has alpha: its alpha map fetched
+    # The lighting's (geometry stage and raster kernel):
+    has_shadow: bool = False   # some light casts shadows onto lit triangles (shadow maps)
 
     @property
     def maps_colour(self):
@@ -173,6 +175,9 @@ class Variant(NamedTuple):
             lines.append("maps: " + ", ".join(kinds))
         if self.need_tangent:
             lines.append("tangent frames")
+        if self.has_shadow:
+            lines.append("shadow maps (depth seen from each shadowed light) and shadowed "
+                         "lighting")
         lines.append("perspective-correct interpolation" if self.perspective_correct
                      else "affine interpolation")
         lines.append("z-buffer" if self.zbuffer else "painter's algorithm (sorted, no z-buffer)")
@@ -229,6 +234,10 @@ def variant_for(scene):
     """The Variant a scene gets (after its overrides)."""
     modes = [SHADING_MODES[mode] for mode, _ in effective_modes(scene)]
     per_pixel = [mode in PER_PIXEL for mode in modes]
+    # Shadows act where lights are evaluated: flat faces, gouraud vertices, phong pixels
+    # (a phong map or matcap looks its light up, unshadowed).
+    shadow = (any(getattr(light, "shadow", None) is not None for light in scene.lights)
+              and any(mode in (FLAT, GOURAUD, PHONG) for mode in modes))
     has_point = any(light.type == "point" for light in scene.lights)
     perspective = scene.camera.projection != "orthographic"   # perspective or opencv
     specular = any(obj.material.specular.max() > 0
@@ -257,7 +266,7 @@ def variant_for(scene):
         has_flat=FLAT in modes,
         has_vcolor=GOURAUD in modes,
         has_pixel=any(per_pixel),
-        need_pos=PHONG in modes and (has_point or (perspective and specular)),
+        need_pos=PHONG in modes and (has_point or (perspective and specular) or shadow),
         perspective_correct=bool(scene.render.perspective_correct),
         zbuffer=scene.render.visibility == "zbuffer",
         textured=textured,
@@ -277,4 +286,5 @@ def variant_for(scene):
         alpha_test=any(getattr(obj.material, "alpha_cutoff", None) is not None
                        for obj in scene.objects),
         alpha_map=any(getattr(obj.material, "alpha_map", False) for obj in scene.objects),
+        has_shadow=shadow,
     )

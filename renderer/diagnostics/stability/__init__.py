@@ -32,7 +32,9 @@ The package's modules:
   inside a mesh), ``scale`` (huge and tiny triangles, world scale), ``lighting``
   (shading against the Phong formula), ``inputs`` (input errors), ``sampling``
   (textures and float32 samples), ``transparency`` (opacity 0 and 1, a thousand
-  stacked layers against the closed-form blend).
+  stacked layers against the closed-form blend), ``shadows`` (shadow maps against the
+  ray-cast shadow: a light edge-on to a plane, a contact, a light inside a closed mesh,
+  a huge scene).
 
 Each case returns a Result; the property string says what is asserted, the figure
 what was measured.
@@ -70,6 +72,9 @@ from .transparency import (
     LAYERS, LAYERS_FLOAT32_TOLERANCE, LAYERS_FLOAT64_TOLERANCE, transparency_opacity_one,
     transparency_opacity_zero, transparency_stacked_layers,
 )
+from .shadows import (
+    SHADOW_AGREEMENT, shadow_contact, shadow_edge_on, shadow_large_scene, shadow_light_inside,
+)
 
 
 # ============================================================================= running
@@ -82,7 +87,8 @@ CASES = (
     shading_shininess, shading_zero_normals, shading_light_at_surface, light_direction_zero,
     light_direction_scale, nonfinite_vertices, texture_large_uv, texture_lod_extremes,
     texture_1x1, precision_samples, transparency_opacity_zero, transparency_opacity_one,
-    transparency_stacked_layers,
+    transparency_stacked_layers, shadow_edge_on, shadow_contact, shadow_light_inside,
+    shadow_large_scene,
 )
 
 
