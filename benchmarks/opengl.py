@@ -79,6 +79,7 @@ from typing import NamedTuple
 import numpy as np
 
 from renderer import lightmaps, pipeline, shading, textures, transforms, variants
+from renderer.colour import encode as srgb_encode
 
 # Each run of faces with one material is drawn by a program made for that material's
 # shading mode, maps and the scene's lights, like our kernel variants (renderer/variants.py):
@@ -532,7 +533,7 @@ def resolve(samples, s, image=None):
         c = c / (1.0 + c)
     c = np.minimum(c, 1.0)
     if image.color_space == "srgb":
-        c = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+        c = srgb_encode(c)
     return np.floor(255.0 * c + 0.5).astype(np.uint8)
 
 

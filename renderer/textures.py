@@ -66,6 +66,7 @@ from numba import njit
 from PIL import Image
 
 from . import fastlog
+from .colour import decode as srgb_decode
 from .errors import ScanlineError
 from .kinds import (FILTER_BILINEAR, FILTER_NEAREST, FILTER_TRILINEAR, TEXTURE_FILTERS,  # noqa: F401
                     TEXTURE_WRAPS, WRAP_CLAMP, WRAP_MIRROR, WRAP_REPEAT)
@@ -238,7 +239,7 @@ def srgb_to_linear(texels):
     a fourth (alpha) is kept as it is."""
     texels = np.asarray(texels)
     c = texels[..., :3].astype(np.float64)
-    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    linear = srgb_decode(c)
     out = texels.astype(np.float32, copy=True)
     out[..., :3] = linear
     return np.ascontiguousarray(out)

@@ -26,6 +26,8 @@ import functools
 import numpy as np
 from numba import njit
 
+from ..colour import decode as srgb_decode, encode as srgb_encode
+
 #: Linear values are capped here before the tone map, so that an infinite sample (a
 #: float32 overflow) maps to white rather than inf / inf = NaN.
 MAX_LINEAR = 1e300
@@ -121,12 +123,6 @@ def linear_rows(colour, s, out, j0, j1):
                 out[j, i, c] = _linear_mean(colour, s, j, i, c)
 
 
-def srgb_encode(c):
-    """Linear values in [0, 1] encoded to sRGB (IEC 61966-2-1), float64 (numpy)."""
-    c = np.asarray(c, dtype=np.float64)
-    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1.0 / 2.4) - 0.055)
-
-
 def srgb_byte(c):
     """The contract's sRGB pixel of linear values c in [0, 1]: floor(255 encode(c) + 0.5)."""
     return np.floor(255.0 * srgb_encode(c) + 0.5).astype(np.int64)
@@ -139,7 +135,7 @@ def _srgb_thresholds():
     inf. A pixel is the number of T[1..255] at or below its value."""
     k = np.arange(1, 256)
     e = (k - 0.5) / 255.0
-    t = np.where(e <= 0.04045, e / 12.92, ((e + 0.055) / 1.055) ** 2.4)
+    t = srgb_decode(e)
     for direction, wrong in ((-np.inf, lambda b: b >= k), (np.inf, lambda b: b < k)):
         step = wrong(srgb_byte(t))
         while step.any():
