@@ -106,6 +106,11 @@ _MAX_INTERP = 32
 #: lit by shading.light_span; shorter ones run the same stages pixel by pixel. Both give
 #: the same bits.
 _SPAN_VECTOR_MIN = 16
+#: A span is drawn in chunks of at most this many pixels, each through every span stage
+#: before the next: the chunk's rows of the span table (about 30 rows of float64) stay
+#: in the core's L1 cache between the stages' passes, where a whole 1920-pixel span's
+#: rows (0.5 MB) would stream through L2 in every pass.
+SPAN_CHUNK = 128
 
 # Triangle kinds: what a triangle's material interpolates.
 KIND_CONST = 0   # one colour per triangle (unlit, flat)
@@ -724,8 +729,8 @@ def raster_kernel(variant):
                   np.zeros(_MAX_INTERP))
         fa, dfdx, dfdy, cur = interp
         # The rows of one span, named by R (SpanRows).
-        span = np.zeros((S_ROWS, width))
-        vis = np.ones(width, np.bool_)
+        span = np.zeros((S_ROWS, SPAN_CHUNK))
+        vis = np.ones(SPAN_CHUNK, np.bool_)
         fragments = 0
         shaded = 0
         # The material row is re-taken only when the material changes: a row view updates
@@ -841,175 +846,178 @@ def raster_kernel(variant):
                     if i_first >= i_end:
                         continue
 
-                    # -------- span interpolation and depth test
-                    n = i_end - i_first
-                    fragments += n
-                    long_span = n >= _SPAN_VECTOR_MIN
+                    # -------- span interpolation and depth test, SPAN_CHUNK pixels at a
+                    # time: a chunk's rows of the span table stay in the core's L1 cache
+                    # from one stage's pass to the next.
                     dy0 = yc - ay
                     for r in range(hi):
                         cur[r] = fa[r] + dfdy[r] * dy0
-                    d0 = j * width + i_first
-                    if long_span:
-                        interpolate_span(span, R, V, n, i_first, ax, ZBUF, dflat, d0, vis,
-                                         interp, lo, hi, need_w, has_uv, lit, view,
-                                         (eye[0], eye[1], eye[2]),
-                                         (view_dir[0], view_dir[1], view_dir[2]), ortho,
-                                         zwrite)
-                    else:
-                        for k in range(n):   # the same stages, pixel by pixel
-                            span_offset(span, R, k, i_first, ax)
-                            if ZBUF:
-                                if OPACITY and not zwrite:
-                                    depth_probe(span, R, k, dflat, d0, cur[R.z],
-                                                dfdx[R.z], vis)
+                    for c_first in range(i_first, i_end, SPAN_CHUNK):
+                        n = min(SPAN_CHUNK, i_end - c_first)
+                        fragments += n
+                        long_span = n >= _SPAN_VECTOR_MIN
+                        d0 = j * width + c_first
+                        if long_span:
+                            interpolate_span(span, R, V, n, c_first, ax, ZBUF, dflat, d0, vis,
+                                             interp, lo, hi, need_w, has_uv, lit, view,
+                                             (eye[0], eye[1], eye[2]),
+                                             (view_dir[0], view_dir[1], view_dir[2]), ortho,
+                                             zwrite)
+                        else:
+                            for k in range(n):   # the same stages, pixel by pixel
+                                span_offset(span, R, k, c_first, ax)
+                                if ZBUF:
+                                    if OPACITY and not zwrite:
+                                        depth_probe(span, R, k, dflat, d0, cur[R.z],
+                                                    dfdx[R.z], vis)
+                                    else:
+                                        depth_test(span, R, k, dflat, d0, cur[R.z], dfdx[R.z],
+                                                   vis)
+                                    if not vis[k]:
+                                        continue
+                                if need_w:
+                                    perspective_w(span, R, k, cur[R.q], dfdx[R.q])
                                 else:
-                                    depth_test(span, R, k, dflat, d0, cur[R.z], dfdx[R.z],
-                                               vis)
-                                if not vis[k]:
-                                    continue
-                            if need_w:
-                                perspective_w(span, R, k, cur[R.q], dfdx[R.q])
-                            else:
-                                span[R.w, k] = 1.0
-                            for r in range(lo, hi):
-                                attribute(span, R, r, k, cur[r], dfdx[r])
-                            if has_uv and NEED_LOD:
-                                if PERSP:
-                                    uv_derivatives(span, R, k, dfdx[R_UV], dfdx[R_UV + 1],
-                                                   dfdy[R_UV], dfdy[R_UV + 1], dfdx[R.q],
-                                                   dfdy[R.q])
-                                else:
-                                    uv_gradients(span, R, k, dfdx[R_UV], dfdx[R_UV + 1],
-                                                 dfdy[R_UV], dfdy[R_UV + 1])
-                            if lit:
-                                unit_vector(span, R.normal, k)
-                            if view:
-                                if ortho:
-                                    view_along(span, R, k, view_dir[0], view_dir[1],
-                                               view_dir[2])
-                                else:
-                                    view_toward(span, R, k, eye[0], eye[1], eye[2], NEED_POS)
-                                    unit_vector(span, R.view_vec, k)
-                    # -------- lighting and level of detail a span at a time
-                    # (the same arithmetic, vectorised), unless the normal comes from a
-                    # map per pixel.
-                    span_lit = view and long_span and not bumpy_mat
-                    if span_lit:
-                        shading.light_span(span, n, R.normal, R.pos, R.view_vec, R.light,
-                                           R.light_scratch, mat, ambient, dirlights,
-                                           ptlights, V.need_pos, shadow, R.shadow)
-                    level_span = NEED_LOD and lod_span and long_span
-                    if level_span:
-                        textures.lod_span(span, n, R.duv, R.lod, tex_table, levels,
-                                          tex_scales, tex_id)
+                                    span[R.w, k] = 1.0
+                                for r in range(lo, hi):
+                                    attribute(span, R, r, k, cur[r], dfdx[r])
+                                if has_uv and NEED_LOD:
+                                    if PERSP:
+                                        uv_derivatives(span, R, k, dfdx[R_UV], dfdx[R_UV + 1],
+                                                       dfdy[R_UV], dfdy[R_UV + 1], dfdx[R.q],
+                                                       dfdy[R.q])
+                                    else:
+                                        uv_gradients(span, R, k, dfdx[R_UV], dfdx[R_UV + 1],
+                                                     dfdy[R_UV], dfdy[R_UV + 1])
+                                if lit:
+                                    unit_vector(span, R.normal, k)
+                                if view:
+                                    if ortho:
+                                        view_along(span, R, k, view_dir[0], view_dir[1],
+                                                   view_dir[2])
+                                    else:
+                                        view_toward(span, R, k, eye[0], eye[1], eye[2], NEED_POS)
+                                        unit_vector(span, R.view_vec, k)
+                        # -------- lighting and level of detail a span at a time
+                        # (the same arithmetic, vectorised), unless the normal comes from a
+                        # map per pixel.
+                        span_lit = view and long_span and not bumpy_mat
+                        if span_lit:
+                            shading.light_span(span, n, R.normal, R.pos, R.view_vec, R.light,
+                                               R.light_scratch, mat, ambient, dirlights,
+                                               ptlights, V.need_pos, shadow, R.shadow)
+                        level_span = NEED_LOD and lod_span and long_span
+                        if level_span:
+                            textures.lod_span(span, n, R.duv, R.lod, tex_table, levels,
+                                              tex_scales, tex_id)
 
-                    # -------- per visible pixel: lighting, texel fetch, the colour
-                    for k in range(n):
-                        if ZBUF and not vis[k]:
-                            continue
-                        i = i_first + k
-                        ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = pixel_inputs(
-                            span, R, k, has_uv, has_obj, NEED_LOD)
-                        # -------- opacity: the material's times the alpha map's; the
-                        # alpha test discards below the cutoff, and writes the depth of
-                        # a fragment it keeps.
-                        op = opacity
-                        ta = 1.0
-                        if ALPHA_MAP and alpha_kind == TEX_IMAGE:
-                            if level_span:   # the colour's level: same sizes
-                                ta, _, _ = textures.sample_level(
-                                    texels, levels, tex_table, tex_scales, alpha_id, u, v,
-                                    int(span[R.lod, k]), span[R.lod + 1, k])
-                            else:
-                                ta, _, _ = textures.sample(texels, levels, tex_table,
-                                                           tex_scales, alpha_id, u, v,
-                                                           dudx, dvdx, dudy, dvdy)
-                            op *= ta
-                        if ALPHA_TEST and cut_mat:
-                            if op < cutoff:
+                        # -------- per visible pixel: lighting, texel fetch, the colour
+                        for k in range(n):
+                            if ZBUF and not vis[k]:
                                 continue
-                            if ZBUF:
-                                depth_write(span, R, k, dflat, d0, cur[R.z], dfdx[R.z])
-                        shaded += 1
-                        # Lighting: the light D (multiplied by the texture) and S.
-                        if kind == KIND_CONST:
-                            dr, dg, db, sr, sg, sb = triangle_light(tri_colour, t)
-                        elif HAS_VCOLOR and kind == KIND_VCOLOR:
-                            dr, dg, db, sr, sg, sb = vertex_light(span, R, k, HAS_S)
-                        else:
-                            dr = dg = db = sr = sg = sb = 0.0
-                            if HAS_PIXEL and span_lit:
-                                dr, dg, db, sr, sg, sb = span_light(span, R, k)
-                            elif HAS_PIXEL:
-                                # A pixel at a time: light_terms at the (mapped) normal,
-                                # or a phong map or matcap lookup (the leaf stages called
-                                # from here: see the module docstring).
-                                nx, ny, nz = span_vec3(span, R.normal, k)
-                                if BUMPY:
-                                    tx, ty, tz, hand = pixel_tangent(span, R, k, TANGENT)
-                                    nx, ny, nz = _mapped_normal(
-                                        nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx,
-                                        dvdx, dudy, dvdy, ox, oy, oz, texels, levels,
-                                        tex_table, tex_scales, proc, NORMAL_MAP, BUMP_MAP,
-                                        TANGENT)
-                                if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
-                                    dr, dg, db, sr, sg, sb = _light_map(
-                                        nx, ny, nz, mat, view_rot, texels, levels,
-                                        tex_table, tex_scales)
-                                else:
-                                    px, py, pz = pixel_position(span, R, k, NEED_POS)
-                                    vx, vy, vz = span_vec3(span, R.view_vec, k)
-                                    dr, dg, db, sr, sg, sb = shading.light_terms(
-                                        px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient,
-                                        dirlights, ptlights, shadow)
-                        # -------- texel fetch: the colour texture multiplies D, the
-                        # specular map S.
-                        if TEXTURED and tex_kind != TEX_NONE:
-                            if level_span:   # at the level lod_span found for the span
-                                tr, tg, tb = textures.sample_level(
-                                    texels, levels, tex_table, tex_scales, tex_id, u, v,
-                                    int(span[R.lod, k]), span[R.lod + 1, k])
-                            elif tex_kind == TEX_IMAGE:
-                                tr, tg, tb = textures.sample(texels, levels, tex_table,
-                                                             tex_scales, tex_id, u, v, dudx,
-                                                             dvdx, dudy, dvdy)
-                            elif PROCEDURAL:
-                                tr, tg, tb = procedural.evaluate_at(proc, tex_id, ox, oy, oz)
-                            else:
-                                tr = tg = tb = 1.0
+                            i = c_first + k
+                            ox, oy, oz, u, v, dudx, dvdx, dudy, dvdy = pixel_inputs(
+                                span, R, k, has_uv, has_obj, NEED_LOD)
+                            # -------- opacity: the material's times the alpha map's; the
+                            # alpha test discards below the cutoff, and writes the depth of
+                            # a fragment it keeps.
+                            op = opacity
+                            ta = 1.0
                             if ALPHA_MAP and alpha_kind == TEX_IMAGE:
-                                # Premultiplied texels: the colour is P / alpha.
-                                un = 1.0 / ta if ta > 0.0 else 0.0
-                                tr *= un
-                                tg *= un
-                                tb *= un
-                            dr *= tr
-                            dg *= tg
-                            db *= tb
-                        if SPEC_MAP and spec_kind != TEX_NONE:
-                            if spec_kind == TEX_IMAGE:
-                                kr, kg, kb = textures.sample(texels, levels, tex_table,
-                                                             tex_scales, spec_id, u, v, dudx,
-                                                             dvdx, dudy, dvdy)
-                            elif PROCEDURAL:
-                                kr, kg, kb = procedural.evaluate_at(proc, spec_id, ox, oy,
-                                                                    oz)
+                                if level_span:   # the colour's level: same sizes
+                                    ta, _, _ = textures.sample_level(
+                                        texels, levels, tex_table, tex_scales, alpha_id, u, v,
+                                        int(span[R.lod, k]), span[R.lod + 1, k])
+                                else:
+                                    ta, _, _ = textures.sample(texels, levels, tex_table,
+                                                               tex_scales, alpha_id, u, v,
+                                                               dudx, dvdx, dudy, dvdy)
+                                op *= ta
+                            if ALPHA_TEST and cut_mat:
+                                if op < cutoff:
+                                    continue
+                                if ZBUF:
+                                    depth_write(span, R, k, dflat, d0, cur[R.z], dfdx[R.z])
+                            shaded += 1
+                            # Lighting: the light D (multiplied by the texture) and S.
+                            if kind == KIND_CONST:
+                                dr, dg, db, sr, sg, sb = triangle_light(tri_colour, t)
+                            elif HAS_VCOLOR and kind == KIND_VCOLOR:
+                                dr, dg, db, sr, sg, sb = vertex_light(span, R, k, HAS_S)
                             else:
-                                kr = kg = kb = 1.0
-                            sr *= kr
-                            sg *= kg
-                            sb *= kb
-                        if BLEND and blend_mat:
-                            # dst = opacity src + (1 - opacity) dst, in linear colour
-                            # (unclamped: the resolve stage clamps), per sample.
-                            keep = 1.0 - op
-                            colour[j, i, 0] = op * (dr + sr) + keep * colour[j, i, 0]
-                            colour[j, i, 1] = op * (dg + sg) + keep * colour[j, i, 1]
-                            colour[j, i, 2] = op * (db + sb) + keep * colour[j, i, 2]
-                        else:
-                            colour[j, i, 0] = dr + sr
-                            colour[j, i, 1] = dg + sg
-                            colour[j, i, 2] = db + sb
+                                dr = dg = db = sr = sg = sb = 0.0
+                                if HAS_PIXEL and span_lit:
+                                    dr, dg, db, sr, sg, sb = span_light(span, R, k)
+                                elif HAS_PIXEL:
+                                    # A pixel at a time: light_terms at the (mapped) normal,
+                                    # or a phong map or matcap lookup (the leaf stages called
+                                    # from here: see the module docstring).
+                                    nx, ny, nz = span_vec3(span, R.normal, k)
+                                    if BUMPY:
+                                        tx, ty, tz, hand = pixel_tangent(span, R, k, TANGENT)
+                                        nx, ny, nz = _mapped_normal(
+                                            nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx,
+                                            dvdx, dudy, dvdy, ox, oy, oz, texels, levels,
+                                            tex_table, tex_scales, proc, NORMAL_MAP, BUMP_MAP,
+                                            TANGENT)
+                                    if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
+                                        dr, dg, db, sr, sg, sb = _light_map(
+                                            nx, ny, nz, mat, view_rot, texels, levels,
+                                            tex_table, tex_scales)
+                                    else:
+                                        px, py, pz = pixel_position(span, R, k, NEED_POS)
+                                        vx, vy, vz = span_vec3(span, R.view_vec, k)
+                                        dr, dg, db, sr, sg, sb = shading.light_terms(
+                                            px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient,
+                                            dirlights, ptlights, shadow)
+                            # -------- texel fetch: the colour texture multiplies D, the
+                            # specular map S.
+                            if TEXTURED and tex_kind != TEX_NONE:
+                                if level_span:   # at the level lod_span found for the span
+                                    tr, tg, tb = textures.sample_level(
+                                        texels, levels, tex_table, tex_scales, tex_id, u, v,
+                                        int(span[R.lod, k]), span[R.lod + 1, k])
+                                elif tex_kind == TEX_IMAGE:
+                                    tr, tg, tb = textures.sample(texels, levels, tex_table,
+                                                                 tex_scales, tex_id, u, v, dudx,
+                                                                 dvdx, dudy, dvdy)
+                                elif PROCEDURAL:
+                                    tr, tg, tb = procedural.evaluate_at(proc, tex_id, ox, oy, oz)
+                                else:
+                                    tr = tg = tb = 1.0
+                                if ALPHA_MAP and alpha_kind == TEX_IMAGE:
+                                    # Premultiplied texels: the colour is P / alpha.
+                                    un = 1.0 / ta if ta > 0.0 else 0.0
+                                    tr *= un
+                                    tg *= un
+                                    tb *= un
+                                dr *= tr
+                                dg *= tg
+                                db *= tb
+                            if SPEC_MAP and spec_kind != TEX_NONE:
+                                if spec_kind == TEX_IMAGE:
+                                    kr, kg, kb = textures.sample(texels, levels, tex_table,
+                                                                 tex_scales, spec_id, u, v, dudx,
+                                                                 dvdx, dudy, dvdy)
+                                elif PROCEDURAL:
+                                    kr, kg, kb = procedural.evaluate_at(proc, spec_id, ox, oy,
+                                                                        oz)
+                                else:
+                                    kr = kg = kb = 1.0
+                                sr *= kr
+                                sg *= kg
+                                sb *= kb
+                            if BLEND and blend_mat:
+                                # dst = opacity src + (1 - opacity) dst, in linear colour
+                                # (unclamped: the resolve stage clamps), per sample.
+                                keep = 1.0 - op
+                                colour[j, i, 0] = op * (dr + sr) + keep * colour[j, i, 0]
+                                colour[j, i, 1] = op * (dg + sg) + keep * colour[j, i, 1]
+                                colour[j, i, 2] = op * (db + sb) + keep * colour[j, i, 2]
+                            else:
+                                colour[j, i, 0] = dr + sr
+                                colour[j, i, 1] = dg + sg
+                                colour[j, i, 2] = db + sb
         counts[COUNT_FRAGMENTS] += fragments
         counts[COUNT_SHADED] += shaded
 
