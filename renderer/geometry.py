@@ -17,7 +17,7 @@ import functools
 import numpy as np
 from numba import njit
 
-from . import shading, variants
+from . import shading, threadpool, variants
 from .shading import MAT_DIFFUSE, MAT_MODE, FLAT, GOURAUD, MATCAP, PHONG, PHONG_MAP, UNLIT
 from .tolerances import GUARD_BAND
 
@@ -435,16 +435,25 @@ def _fresh(name, shape, dtype):
     return np.empty(shape, dtype)
 
 
-def run_chunks(pool, parts, n, work):
+def shares(pool, parts, n, min_share=threadpool.MIN_SHARE):
+    """How many chunks ``n`` items of work take: one without a pool, else ``parts`` at
+    most and none smaller than ``min_share`` items (by default threadpool.MIN_SHARE, for
+    per-vertex and per-face passes: a small scene's run in this thread, where a round
+    trip to the pool would cost more than the work)."""
+    return 1 if pool is None else threadpool.parts(parts, n, min_share)
+
+
+def run_chunks(pool, parts, n, work, min_share=1):
     """work(lo, hi) over chunks of range(n): in ``pool``'s threads when given (the
-    kernels release the GIL), else in this thread. Each chunk writes only its own rows,
-    so the result does not depend on the number of chunks."""
-    pieces = chunks(n, parts if pool is not None else 1)
-    if pool is None or len(pieces) == 1:
-        for lo, hi in pieces:
-            work(lo, hi)
+    kernels release the GIL), in ``parts`` chunks of at least ``min_share`` items (see
+    ``shares``; 1: always ``parts``, for work such as rows of pixels), else in this
+    thread. Each chunk writes only its own rows, so the result does not depend on the
+    number of chunks."""
+    pieces = chunks(n, shares(pool, parts, n, min_share))
+    if len(pieces) == 1:
+        work(*pieces[0])
         return
-    list(pool.map(lambda piece: work(*piece), pieces))
+    pool.map(lambda piece: work(*piece), pieces)
 
 
 def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye, view_dir,
@@ -480,17 +489,18 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
     if codes is None:
         codes = np.empty(nv, np.int32)
         ndc = np.empty((nv, 2))
-        run_chunks(pool, parts, nv, lambda lo, hi: vertex_codes(clip, lo, hi, codes, ndc))
+        run_chunks(pool, parts, nv, lambda lo, hi: vertex_codes(clip, lo, hi, codes, ndc),
+                   threadpool.MIN_SHARE)
     cls = empty("cls", nf, np.int8)
-    pieces = chunks(nf, parts if pool is not None else 1)
+    pieces = chunks(nf, shares(pool, parts, nf))
     counts = np.zeros((len(pieces), 5), np.int64)
 
     def each_piece(work):
-        if pool is None or len(pieces) <= 1:
+        if len(pieces) <= 1:
             for k in range(len(pieces)):
                 work(k)
         else:
-            list(pool.map(work, range(len(pieces))))
+            pool.map(work, range(len(pieces)))
 
     def classify(k):
         classify_faces(faces, codes, ndc, cull, *pieces[k], cls, counts[k])

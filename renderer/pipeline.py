@@ -7,14 +7,13 @@ arrays, then one compiled call per stage over all triangles.
 import os
 import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
 
 from . import (geometry, kernel_cache, kinds, lightmaps, precompile, procedural, shading,
-               shadows, tangents, textures, transforms, variants, workspace)
+               shadows, tangents, textures, threadpool, transforms, variants, workspace)
 from .raster import bands, resolve, scanline
 
 
@@ -73,7 +72,8 @@ def transform_points(points, matrix, out_cols, pool=None, parts=1):
     points = np.ascontiguousarray(points, dtype=np.float64)
     out = np.empty((points.shape[0], out_cols))
     geometry.run_chunks(pool, parts, points.shape[0],
-                        lambda lo, hi: transform_rows(points, matrix, lo, hi, out))
+                        lambda lo, hi: transform_rows(points, matrix, lo, hi, out),
+                        threadpool.MIN_SHARE)
     return out
 
 
@@ -303,17 +303,13 @@ def _render_once(scene, threads, stats, sample_dtype, wanted=None):
     materials = _material_table(scene)
 
     threads = max(1, threads or default_threads())
-    pool = ThreadPoolExecutor(threads) if threads > 1 else None
-    try:
-        with workspace.borrowed() as ws:
-            extra = {}   # the outputs beyond colour, when ``wanted`` asks for some
-            image, counters, counts, seconds = _render(scene, variant, view, proj, eye,
-                                                       view_dir, ortho, ambient, dirlights,
-                                                       ptlights, materials, threads, pool, t0,
-                                                       sample_dtype, ws, wanted, extra)
-    finally:
-        if pool is not None:
-            pool.shutdown()
+    pool = threadpool.pool(threads)   # kept from one render to the next
+    with workspace.borrowed() as ws:
+        extra = {}   # the outputs beyond colour, when ``wanted`` asks for some
+        image, counters, counts, seconds = _render(scene, variant, view, proj, eye,
+                                                   view_dir, ortho, ambient, dirlights,
+                                                   ptlights, materials, threads, pool, t0,
+                                                   sample_dtype, ws, wanted, extra)
     if stats is not None:
         names = geometry.STAT_NAMES
         stats.counts.update({names[k]: int(counters[k]) for k in range(len(names))})
@@ -371,7 +367,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
                                    lay.tangent, lo, hi, attrs, shadow)
         geometry.screen_vertices(clip, attrs, bw, bh, bpersp, lo, hi, screen, sattrs)
 
-    geometry.run_chunks(pool, threads, nv, vertices)
+    geometry.run_chunks(pool, threads, nv, vertices, threadpool.MIN_SHARE)
     if variant.zbuffer and variant.blend:
         order = transparent_last(scene, faces, face_mat, pos, view)
     elif variant.zbuffer:
@@ -438,13 +434,9 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         t3 = time.perf_counter()
         output(0)
     else:
-        try:
-            list(pool.map(draw, range(workers)))
-        except BaseException:
-            stop.set()
-            raise
+        pool.map(draw, range(workers), stop=stop.set)
         t3 = time.perf_counter()
-        list(pool.map(output, range(workers)))
+        pool.map(output, range(workers))
     t4 = time.perf_counter()
     seconds = {"geometry": t1 - t0 - shadow_seconds, "setup": t2 - t1,
                "raster and shade": t3 - t2, "output": t4 - t3}

@@ -9,6 +9,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .. import threadpool
 from ..tolerances import BAND_ROWS
 
 
@@ -17,7 +18,9 @@ def bin_triangles(screen, tris, height, pool=None, parts=1, empty=None):
 
     screen : (N, 4) float64 window-space vertices (y in column 1)
     tris   : (T, 3) int32
-    pool, parts : threads to share the work (a ThreadPoolExecutor and how many), or None
+    pool, parts : threads to share the work (a threadpool.Pool and how many), or None;
+                  fewer than threadpool.MIN_SHARE triangles a share are binned in this
+                  thread
     empty  : empty(name, shape, dtype) for the arrays (a Workspace's); np.empty's if None
     Returns band_start (NB + 1,) int64 and band_tris (S,) int32, band b's triangles
     being band_tris[band_start[b]:band_start[b + 1]]. The lists do not depend on the
@@ -31,7 +34,7 @@ def bin_triangles(screen, tris, height, pool=None, parts=1, empty=None):
     first = empty("band_first", nt, np.int32)
     last = empty("band_last", nt, np.int32)
     counts = np.zeros(nb + 1, np.int64)
-    parts = max(1, min(parts if pool is not None else 1, nb))
+    parts = max(1, min(threadpool.parts(parts, nt) if pool is not None else 1, nb))
     tri_cuts = [nt * k // parts for k in range(parts + 1)]
     band_cuts = [nb * k // parts for k in range(parts + 1)]
 
@@ -39,7 +42,7 @@ def bin_triangles(screen, tris, height, pool=None, parts=1, empty=None):
         if parts == 1:
             work(0)
         else:
-            list(pool.map(work, range(parts)))
+            pool.map(work, range(parts))
 
     run(lambda k: band_spans(screen, tris, height, tri_cuts[k], tri_cuts[k + 1], first, last))
     run(lambda k: count_bands(first, last, band_cuts[k], band_cuts[k + 1], counts))
