@@ -4,10 +4,12 @@ scene -> geometry (transform, cull, clip) -> bands -> raster and shade -> resolv
 This module is orchestration in plain Python: one call per object to gather the scene's
 arrays, then one compiled call per stage over all triangles.
 """
+import functools
 import os
 import threading
 import time
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -15,6 +17,7 @@ from numba import njit
 from . import (geometry, kernel_cache, kinds, lightmaps, precompile, procedural, shading,
                shadows, tangents, textures, threadpool, transforms, variants, workspace)
 from .raster import bands, resolve, scanline
+from .tolerances import BAND_ROWS
 
 
 @dataclass
@@ -67,75 +70,138 @@ def transform_rows(points, matrix, lo, hi, out):
                          + matrix[r, 3])
 
 
-def transform_points(points, matrix, out_cols, pool=None, parts=1):
-    """points (V, 3) float64 times a (4, 4) matrix; returns (V, out_cols) float64."""
+def default_threads():
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+
+
+class ObjectMatrices(NamedTuple):
+    """An object transform's matrices: ``model``, ``linear`` (its 3x3 part in a 4x4, for
+    directions), ``normal`` (the inverse transpose of that part in a 4x4) and
+    ``normal3`` (that part alone), whether ``model`` is the identity, and the sign of
+    the 3x3 part's determinant (-1: it mirrors)."""
+
+    model: np.ndarray
+    linear: np.ndarray
+    normal: np.ndarray
+    normal3: np.ndarray
+    identity: bool
+    handedness: float
+
+
+def object_matrices(transform):
+    """The ObjectMatrices of a scene Transform, computed once per value of translate,
+    rotate and scale (their float64 bytes: -0.0 is not 0.0), not once per frame: an
+    animation's or a batch's changed objects get their own. The arrays are shared
+    between renders: read them, never write them."""
+    key = tuple(np.asarray(v, dtype=np.float64).tobytes()
+                for v in (transform.translate, transform.rotate, transform.scale))
+    return _matrices_of(key)
+
+
+@functools.lru_cache(maxsize=4096)
+def _matrices_of(key):
+    translate, rotate, scale = (np.frombuffer(k, dtype=np.float64) for k in key)
+    model = transforms.model_matrix(translate, rotate, scale)
+    linear = np.identity(4)
+    linear[:3, :3] = model[:3, :3]
+    normal3 = transforms.normal_matrix(model)
+    normal = np.identity(4)
+    normal[:3, :3] = normal3
+    return ObjectMatrices(model, linear, normal, normal3,
+                          bool(np.array_equal(model, np.identity(4))),
+                          float(np.sign(np.linalg.det(model[:3, :3]))))
+
+
+def _transform_into(points, matrix, out, pool, parts):
+    """out = the rows of points (V, 3) times a (4, 4) matrix (see transform_rows), in
+    ``pool``'s threads for many rows."""
     points = np.ascontiguousarray(points, dtype=np.float64)
-    out = np.empty((points.shape[0], out_cols))
     geometry.run_chunks(pool, parts, points.shape[0],
                         lambda lo, hi: transform_rows(points, matrix, lo, hi, out),
                         threadpool.MIN_SHARE)
     return out
 
 
-def _cat(arrays):
-    """np.concatenate, without the copy when there is one array."""
-    return arrays[0] if len(arrays) == 1 else np.concatenate(arrays)
-
-
-def default_threads():
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-
-
-def _gather(scene, need_tangent=False, pool=None, parts=1):
+def _gather(scene, need_tangent=False, pool=None, parts=1, empty=None):
     """Concatenate every object into world-space arrays (transformed in ``pool``'s
     threads when given).
 
     Returns pos (V, 3), nrm (V, 3), uvs (V, 2) (zeros for meshes without), tangents
     (V, 4) (world tangent and handedness, zeros unless ``need_tangent``), vert_mat (V,)
-    int32, faces (F, 3) int32, face_mat (F,) int32.
+    int32, faces (F, 3) int32, face_mat (F,) int32. ``empty``: empty(name, shape,
+    dtype) for the arrays (a Workspace's: they are written in place, object by object,
+    with no concatenation); new arrays by default. A scene of one object without a
+    transform gets its mesh's own arrays, not copies.
     """
-    pos, nrm, uvs, tans, vmat, faces, fmat = [], [], [], [], [], [], []
-    offset = 0
-    for index, obj in enumerate(scene.objects):
+    if empty is None:
+        empty = geometry._fresh
+    objects = scene.objects
+    nvs = [obj.mesh.positions.shape[0] for obj in objects]
+    nfs = [obj.mesh.faces.shape[0] for obj in objects]
+    nv, nf = sum(nvs), sum(nfs)
+    one = len(objects) == 1
+    if not one:
+        pos = empty("world positions", (nv, 3), np.float64)
+        nrm = empty("world normals", (nv, 3), np.float64)
+        uvs = empty("vertex uvs", (nv, 2), np.float64)
+        faces = empty("faces", (nf, 3), np.int32)
+    vert_mat = empty("vertex objects", nv, np.int32)
+    face_mat = empty("face objects", nf, np.int32)
+    # Zeros unless needed: np.zeros's pages are not touched until written.
+    tans = np.zeros((nv, 4))
+    a = fa = 0
+    for index, obj in enumerate(objects):
         mesh = obj.mesh
-        t = obj.transform
-        model = transforms.model_matrix(t.translate, t.rotate, t.scale)
-        linear = np.identity(4)
-        linear[:3, :3] = model[:3, :3]
-        normal = np.identity(4)
-        normal[:3, :3] = transforms.normal_matrix(model)
+        m = object_matrices(obj.transform)
+        b, fb = a + nvs[index], fa + nfs[index]
         positions = np.ascontiguousarray(mesh.positions, dtype=np.float64)
-        nv = positions.shape[0]
-        if np.array_equal(model, np.identity(4)):
-            # No transform (most meshes as loaded): the mesh's own arrays, not copies.
-            # The product would give the same numbers but for the sign of zeros.
-            pos.append(positions)
-            normals = np.ascontiguousarray(mesh.normals, dtype=np.float64)
-        else:
-            pos.append(transform_points(positions, model, 3, pool, parts))
-            normals = transform_points(mesh.normals, normal, 3, pool, parts)
         mesh_faces = mesh.faces.astype(np.int32, copy=False)
-        flip = -1.0 if obj.inside_out else 1.0
         if obj.inside_out:
-            # Seen from inside: the inner side becomes the front, lit from within.
-            normals = -normals
+            # Seen from inside: the inner side becomes the front (the winding reversed,
+            # the normals negated below), lit from within.
             mesh_faces = mesh_faces[:, ::-1]
-        nrm.append(normals)
-        uv = mesh.uvs if mesh.uvs is not None else np.zeros((nv, 2))
-        uvs.append(np.asarray(uv, dtype=np.float64))
-        tangent = np.zeros((nv, 4))
+        if one:
+            if m.identity:
+                # No transform (most meshes as loaded): the mesh's own arrays, not copies.
+                # The product would give the same numbers but for the sign of zeros.
+                pos = positions
+                nrm = np.ascontiguousarray(mesh.normals, dtype=np.float64)
+            else:
+                pos = _transform_into(positions, m.model,
+                                      empty("world positions", (nv, 3), np.float64),
+                                      pool, parts)
+                nrm = _transform_into(mesh.normals, m.normal,
+                                      empty("world normals", (nv, 3), np.float64),
+                                      pool, parts)
+            if obj.inside_out:
+                nrm = -nrm
+            uvs = (np.asarray(mesh.uvs, dtype=np.float64) if mesh.uvs is not None
+                   else np.zeros((nv, 2)))
+            faces = np.ascontiguousarray(mesh_faces)
+        else:
+            if m.identity:   # copied, not multiplied (as for one object)
+                pos[a:b] = positions
+                nrm[a:b] = mesh.normals
+            else:
+                _transform_into(positions, m.model, pos[a:b], pool, parts)
+                _transform_into(mesh.normals, m.normal, nrm[a:b], pool, parts)
+            if obj.inside_out:
+                np.negative(nrm[a:b], out=nrm[a:b])
+            uvs[a:b] = mesh.uvs if mesh.uvs is not None else 0.0
+            faces[fa:fb] = mesh_faces
+            if a:
+                faces[fa:fb] += a
         if need_tangent and mesh.uvs is not None and _needs_tangents(obj.material):
+            flip = -1.0 if obj.inside_out else 1.0
             local = tangents.vertex_tangents(positions, mesh.normals, mesh.uvs, mesh.faces)
-            tangent[:, :3] = transform_points(np.ascontiguousarray(local[:, :3]), linear, 3)
+            tans[a:b, :3] = _transform_into(np.ascontiguousarray(local[:, :3]), m.linear,
+                                            np.empty((b - a, 3)), None, 1)
             # A mirroring model matrix (or an inside-out object) flips the bitangent.
-            tangent[:, 3] = local[:, 3] * np.sign(np.linalg.det(model[:3, :3])) * flip
-        tans.append(tangent)
-        vmat.append(np.full(nv, index, np.int32))
-        faces.append(mesh_faces + offset if offset else mesh_faces)
-        fmat.append(np.full(mesh.faces.shape[0], index, np.int32))
-        offset += nv
-    return (_cat(pos), _cat(nrm), _cat(uvs), _cat(tans), _cat(vmat),
-            np.ascontiguousarray(_cat(faces)), _cat(fmat))
+            tans[a:b, 3] = local[:, 3] * m.handedness * flip
+        vert_mat[a:b] = index
+        face_mat[fa:fb] = index
+        a, fa = b, fb
+    return pos, nrm, uvs, tans, vert_mat, faces, face_mat
 
 
 def _needs_tangents(material):
@@ -187,9 +253,7 @@ def _texture_pack(scene, table, view_rot, ambient, dirlights):
 
     for obj, row in zip(scene.objects, table):
         m = obj.material
-        t = obj.transform
-        model = transforms.model_matrix(t.translate, t.rotate, t.scale)
-        nmat = transforms.normal_matrix(model) * (-1.0 if obj.inside_out else 1.0)
+        nmat = object_matrices(obj.transform).normal3 * (-1.0 if obj.inside_out else 1.0)
         row[shading.MAT_NORMAL_MATRIX:shading.MAT_NORMAL_MATRIX + 9] = nmat.ravel()
         if getattr(m, "texture", None) is not None:
             put(row, shading.MAT_TEXTURE, m.texture, colour=True)
@@ -331,7 +395,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     width, height = scene.image.width, scene.image.height
     bw, bh = width * s, height * s
     pos, nrm, uvs, tans, vert_mat, faces, face_mat = _gather(scene, variant.need_tangent,
-                                                             pool, threads)
+                                                             pool, threads, ws.empty)
     nv = pos.shape[0]
     # Object-space positions, where procedural textures are evaluated.
     opos = (np.concatenate([obj.mesh.positions for obj in scene.objects]).astype(np.float64)
@@ -405,6 +469,22 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     kernel = scanline.raster_kernel(variant)
 
     stop = threading.Event()
+    if variant.maps_colour:   # version 2's colour pipeline (raster/resolve.py)
+        mapped = resolve.mapped_kernel(variant.srgb, variant.reinhard)
+        exposure_scale = 2.0 ** scene.image.exposure
+
+    def output(j0, j1):
+        if variant.maps_colour:
+            mapped(colour, s, exposure_scale, image, j0, j1)
+        else:
+            resolve.resolve_rows(colour, s, image, j0, j1)
+
+    # Where each band's pixel rows lie in that band alone (s divides its rows), a
+    # thread resolves its bands as soon as it has drawn them, while their samples are
+    # still in its cache; otherwise the rows are resolved after every band is drawn.
+    fused = BAND_ROWS % s == 0
+    rows_per_band = BAND_ROWS // s
+    resolve_seconds = [0.0] * workers
 
     def draw(k):
         # A few bands a call, so that an interrupt (Ctrl-C, SIGTERM: the main thread sets
@@ -413,33 +493,37 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         for first in range(0, own.shape[0], BANDS_PER_CALL):
             if stop.is_set():
                 return
-            kernel(own[first:first + BANDS_PER_CALL], band_start, band_tris, screen, sattrs,
+            chunk = own[first:first + BANDS_PER_CALL]
+            kernel(chunk, band_start, band_tris, screen, sattrs,
                    tris, tri_colour, tri_mat, materials, colour, depth, True, background,
                    eye, view_dir, ortho, view_rot, ambient, dirlights, ptlights,
                    *pack.arrays, proc, counts[k], *shadow_tables)
+            if fused:
+                ts = time.perf_counter()
+                for b in chunk.tolist():
+                    output(b * rows_per_band, min((b + 1) * rows_per_band, height))
+                resolve_seconds[k] += time.perf_counter() - ts
 
-    if variant.maps_colour:   # version 2's colour pipeline (raster/resolve.py)
-        mapped = resolve.mapped_kernel(variant.srgb, variant.reinhard)
-        exposure_scale = 2.0 ** scene.image.exposure
-
-    def output(k):
+    def output_share(k):
         rows = np.linspace(0, height, workers + 1).astype(np.int64)
-        if variant.maps_colour:
-            mapped(colour, s, exposure_scale, image, rows[k], rows[k + 1])
-        else:
-            resolve.resolve_rows(colour, s, image, rows[k], rows[k + 1])
+        output(rows[k], rows[k + 1])
 
     if pool is None or workers == 1:
         draw(0)
-        t3 = time.perf_counter()
-        output(0)
     else:
         pool.map(draw, range(workers), stop=stop.set)
-        t3 = time.perf_counter()
-        pool.map(output, range(workers))
+    t3 = time.perf_counter()
+    if not fused:
+        if pool is None or workers == 1:
+            output_share(0)
+        else:
+            pool.map(output_share, range(workers))
     t4 = time.perf_counter()
+    # Resolved band by band in the raster threads, the output stage is the longest
+    # time a thread spent resolving, taken out of the raster stage's.
+    fused_output = max(resolve_seconds) if fused else 0.0
     seconds = {"geometry": t1 - t0 - shadow_seconds, "setup": t2 - t1,
-               "raster and shade": t3 - t2, "output": t4 - t3}
+               "raster and shade": t3 - t2 - fused_output, "output": t4 - t3 + fused_output}
     if shadow is not None:
         seconds["shadow maps"] = shadow_seconds
     if names and set(names) - {"color"}:
