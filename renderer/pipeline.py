@@ -4,6 +4,7 @@ scene -> geometry (transform, cull, clip) -> bands -> raster and shade -> resolv
 This module is orchestration in plain Python: one call per object to gather the scene's
 arrays, then one compiled call per stage over all triangles.
 """
+import dataclasses
 import functools
 import os
 import threading
@@ -112,6 +113,30 @@ def _matrices_of(key):
                           float(np.sign(np.linalg.det(model[:3, :3]))))
 
 
+def _value_key(value):
+    """A hashable key of a scene value: exact for numbers (their float64 bytes)."""
+    if value is None or isinstance(value, str):
+        return value
+    return np.asarray(value, dtype=np.float64).tobytes()
+
+
+def camera_matrices(camera, width, height):
+    """transforms.camera_matrices, computed once per value of the camera's fields and
+    the image size rather than once per frame (an orbit's frames each get their own);
+    copies, so no render can change another's."""
+    key = (width, height) + tuple(_value_key(getattr(camera, f.name))
+                                  for f in dataclasses.fields(camera))
+    found = _cameras.get(key)
+    if found is None:
+        if len(_cameras) >= 256:
+            _cameras.clear()
+        found = _cameras[key] = transforms.camera_matrices(camera, width, height)
+    return tuple(a.copy() for a in found)
+
+
+_cameras = {}
+
+
 def _transform_into(points, matrix, out, pool, parts):
     """out = the rows of points (V, 3) times a (4, 4) matrix (see transform_rows), in
     ``pool``'s threads for many rows."""
@@ -122,19 +147,19 @@ def _transform_into(points, matrix, out, pool, parts):
     return out
 
 
-def _gather(scene, need_tangent=False, pool=None, parts=1, empty=None):
+def _gather(scene, need_tangent=False, pool=None, parts=1, ws=None):
     """Concatenate every object into world-space arrays (transformed in ``pool``'s
     threads when given).
 
     Returns pos (V, 3), nrm (V, 3), uvs (V, 2) (zeros for meshes without), tangents
     (V, 4) (world tangent and handedness, zeros unless ``need_tangent``), vert_mat (V,)
-    int32, faces (F, 3) int32, face_mat (F,) int32. ``empty``: empty(name, shape,
-    dtype) for the arrays (a Workspace's: they are written in place, object by object,
-    with no concatenation); new arrays by default. A scene of one object without a
-    transform gets its mesh's own arrays, not copies.
+    int32, faces (F, 3) int32, face_mat (F,) int32. ``ws``: the Workspace the arrays
+    are kept in (written in place, object by object, with no concatenation; zeros
+    nobody writes are its ``zeros``); new arrays without. A scene of one object
+    without a transform gets its mesh's own arrays, not copies.
     """
-    if empty is None:
-        empty = geometry._fresh
+    empty = ws.empty if ws is not None else geometry._fresh
+    zeros = ws.zeros if ws is not None else _fresh_zeros
     objects = scene.objects
     nvs = [obj.mesh.positions.shape[0] for obj in objects]
     nfs = [obj.mesh.faces.shape[0] for obj in objects]
@@ -147,8 +172,7 @@ def _gather(scene, need_tangent=False, pool=None, parts=1, empty=None):
         faces = empty("faces", (nf, 3), np.int32)
     vert_mat = empty("vertex objects", nv, np.int32)
     face_mat = empty("face objects", nf, np.int32)
-    # Zeros unless needed: np.zeros's pages are not touched until written.
-    tans = np.zeros((nv, 4))
+    tans = np.zeros((nv, 4)) if need_tangent else zeros("tangents", (nv, 4))
     a = fa = 0
     for index, obj in enumerate(objects):
         mesh = obj.mesh
@@ -176,7 +200,7 @@ def _gather(scene, need_tangent=False, pool=None, parts=1, empty=None):
             if obj.inside_out:
                 nrm = -nrm
             uvs = (np.asarray(mesh.uvs, dtype=np.float64) if mesh.uvs is not None
-                   else np.zeros((nv, 2)))
+                   else zeros("uvs", (nv, 2)))
             faces = np.ascontiguousarray(mesh_faces)
         else:
             if m.identity:   # copied, not multiplied (as for one object)
@@ -202,6 +226,11 @@ def _gather(scene, need_tangent=False, pool=None, parts=1, empty=None):
         face_mat[fa:fb] = index
         a, fa = b, fb
     return pos, nrm, uvs, tans, vert_mat, faces, face_mat
+
+
+def _fresh_zeros(name, shape, dtype=np.float64):
+    """np.zeros with a Workspace.zeros signature: new zeros each call."""
+    return np.zeros(shape, dtype)
 
 
 def _needs_tangents(material):
@@ -361,7 +390,7 @@ def _render_once(scene, threads, stats, sample_dtype, wanted=None):
     width, height = scene.image.width, scene.image.height
     variant = variants.variant_for(scene)
     cam = scene.camera
-    view, proj, eye, view_dir = transforms.camera_matrices(cam, width, height)
+    view, proj, eye, view_dir = camera_matrices(cam, width, height)
     ortho = cam.projection == "orthographic"
     ambient, dirlights, ptlights = shading.light_tables(scene.lights)
     materials = _material_table(scene)
@@ -395,11 +424,11 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     width, height = scene.image.width, scene.image.height
     bw, bh = width * s, height * s
     pos, nrm, uvs, tans, vert_mat, faces, face_mat = _gather(scene, variant.need_tangent,
-                                                             pool, threads, ws.empty)
+                                                             pool, threads, ws)
     nv = pos.shape[0]
     # Object-space positions, where procedural textures are evaluated.
     opos = (np.concatenate([obj.mesh.positions for obj in scene.objects]).astype(np.float64)
-            if variant.procedural else np.zeros((nv, 3)))
+            if variant.procedural else ws.zeros("object positions", (nv, 3)))
     view_rot = np.ascontiguousarray(view[:3, :3])
     pack, proc = _texture_pack(scene, materials, view_rot, ambient, dirlights)
     mvp = proj @ view

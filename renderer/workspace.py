@@ -12,6 +12,7 @@ Thread safety: a workspace serves one render at a time; :func:`borrowed` hands e
 concurrent render its own.
 """
 import contextlib
+import math
 import threading
 
 import numpy as np
@@ -33,8 +34,11 @@ class Workspace:
 
     def empty(self, name, shape, dtype=np.float64):
         dtype = np.dtype(dtype)
-        shape = tuple(int(n) for n in np.atleast_1d(shape))
-        size = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
+        # Plain integer arithmetic: a render asks for twenty of these, and numpy's
+        # helpers on a shape tuple cost microseconds each.
+        shape = ((int(shape),) if not isinstance(shape, tuple)
+                 else tuple(int(n) for n in shape))
+        size = math.prod(shape) * dtype.itemsize
         buf = self._buffers.get(name)
         if buf is None or buf.shape[0] < size:
             # Some headroom, so that a count that grows a little (more triangles in view
@@ -51,6 +55,21 @@ class Workspace:
             buf = np.arange(n + n // 8, dtype=np.int64).view(np.uint8)
             self._buffers[key] = buf
         return buf[:8 * n].view(np.int64)
+
+    def zeros(self, name, shape, dtype=np.float64):
+        """Zeros of ``shape``, kept like the buffers; the caller never writes them (an
+        array that a pass takes but, in this scene's variant, never reads: tangents
+        without normal maps, object positions without patterns)."""
+        key = ("zeros", name)
+        dtype = np.dtype(dtype)
+        shape = ((int(shape),) if not isinstance(shape, tuple)
+                 else tuple(int(n) for n in shape))
+        size = math.prod(shape) * dtype.itemsize
+        buf = self._buffers.get(key)
+        if buf is None or buf.shape[0] < size:
+            buf = np.zeros(size + size // 8 + 64, np.uint8)
+            self._buffers[key] = buf
+        return buf[:size].view(dtype).reshape(shape)
 
     @property
     def nbytes(self):
