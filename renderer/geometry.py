@@ -435,9 +435,9 @@ def _fresh(name, shape, dtype):
     return np.empty(shape, dtype)
 
 
-def shares(pool, parts, n, min_share=threadpool.MIN_SHARE):
+def shares(pool, parts, n, min_share=None):
     """How many chunks ``n`` items of work take: one without a pool, else ``parts`` at
-    most and none smaller than ``min_share`` items (by default threadpool.MIN_SHARE, for
+    most and none smaller than ``min_share`` items (None: threadpool.MIN_SHARE, for
     per-vertex and per-face passes: a small scene's run in this thread, where a round
     trip to the pool would cost more than the work)."""
     return 1 if pool is None else threadpool.parts(parts, n, min_share)
@@ -446,8 +446,8 @@ def shares(pool, parts, n, min_share=threadpool.MIN_SHARE):
 def run_chunks(pool, parts, n, work, min_share=1):
     """work(lo, hi) over chunks of range(n): in ``pool``'s threads when given (the
     kernels release the GIL), in ``parts`` chunks of at least ``min_share`` items (see
-    ``shares``; 1: always ``parts``, for work such as rows of pixels), else in this
-    thread. Each chunk writes only its own rows, so the result does not depend on the
+    ``shares``: None for per-vertex work; 1, the default: always ``parts``, for work
+    such as rows of pixels), else in this thread. Each chunk writes only its own rows, so the result does not depend on the
     number of chunks."""
     pieces = chunks(n, shares(pool, parts, n, min_share))
     if len(pieces) == 1:
@@ -490,7 +490,7 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
         codes = np.empty(nv, np.int32)
         ndc = np.empty((nv, 2))
         run_chunks(pool, parts, nv, lambda lo, hi: vertex_codes(clip, lo, hi, codes, ndc),
-                   threadpool.MIN_SHARE)
+                   None)
     cls = empty("cls", nf, np.int8)
     pieces = chunks(nf, shares(pool, parts, nf))
     counts = np.zeros((len(pieces), 5), np.int64)

@@ -143,7 +143,7 @@ def _transform_into(points, matrix, out, pool, parts):
     points = np.ascontiguousarray(points, dtype=np.float64)
     geometry.run_chunks(pool, parts, points.shape[0],
                         lambda lo, hi: transform_rows(points, matrix, lo, hi, out),
-                        threadpool.MIN_SHARE)
+                        None)
     return out
 
 
@@ -460,7 +460,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
                                    lay.tangent, lo, hi, attrs, shadow)
         geometry.screen_vertices(clip, attrs, bw, bh, bpersp, lo, hi, screen, sattrs)
 
-    geometry.run_chunks(pool, threads, nv, vertices, threadpool.MIN_SHARE)
+    geometry.run_chunks(pool, threads, nv, vertices, None)
     if variant.zbuffer and variant.blend:
         order = transparent_last(scene, faces, face_mat, pos, view)
     elif variant.zbuffer:

@@ -25,9 +25,11 @@ from concurrent.futures import ThreadPoolExecutor, wait
 MIN_SHARE = 16384
 
 
-def parts(threads, n, min_share=MIN_SHARE):
+def parts(threads, n, min_share=None):
     """How many shares ``n`` items of work are split into on ``threads`` threads: at
-    most one per ``min_share`` items, at least one."""
+    most one per ``min_share`` items (default MIN_SHARE), at least one."""
+    if min_share is None:
+        min_share = MIN_SHARE
     return max(1, min(threads, n // max(1, min_share)))
 
 
