@@ -549,14 +549,22 @@ def cull_and_clip(clip, attrs, faces, face_mat, order, pos, materials, cull, eye
                              for k in range(len(pieces))])
     keep_k = np.concatenate([np.arange(k_off[k], k_off[k] + written[k, 1])
                              for k in range(len(pieces))])
-    # A new vertex's index moves down by the unused rows of the pieces before it.
-    shift = np.zeros(new_clip.shape[0] + 1, np.int64)
+    # A new vertex's index moves down by the unused rows of the pieces before it (only
+    # the kept vertices' entries are read).
+    shift = empty("clip shift", new_clip.shape[0] + 1, np.int64)
     shift[keep_k] = keep_k - np.arange(keep_k.shape[0])
-    tris = tris[keep_t]
+
+    def kept(name, a, rows):
+        """a[rows] into a buffer of ``empty``'s (not fresh pages each frame)."""
+        out = empty(name, (rows.shape[0],) + a.shape[1:], a.dtype)
+        return np.take(a, rows, axis=0, out=out, mode="clip")   # "raise" copies twice
+
+    tris = kept("tris kept", tris, keep_t)
     made = tris >= nv
     tris[made] -= shift[tris[made] - nv].astype(np.int32)
-    return (tris, tri_colour[keep_t] if has_const else tri_colour, tri_mat[keep_t],
-            new_clip[keep_k], new_attrs[keep_k], stats)
+    return (tris, kept("tri_colour kept", tri_colour, keep_t) if has_const else tri_colour,
+            kept("tri_mat kept", tri_mat, keep_t), kept("new_clip kept", new_clip, keep_k),
+            kept("new_attrs kept", new_attrs, keep_k), stats)
 
 
 @njit(cache=True, nogil=True)

@@ -197,11 +197,16 @@ def _gather(scene, need_tangent=False, pool=None, parts=1, ws=None):
                 nrm = _transform_into(mesh.normals, m.normal,
                                       empty("world normals", (nv, 3), np.float64),
                                       pool, parts)
-            if obj.inside_out:
-                nrm = -nrm
+            if obj.inside_out:   # negated into a kept buffer, never the mesh's own
+                nrm = np.negative(nrm, out=(nrm if not m.identity else
+                                            empty("world normals", (nv, 3), np.float64)))
             uvs = (np.asarray(mesh.uvs, dtype=np.float64) if mesh.uvs is not None
                    else zeros("uvs", (nv, 2)))
-            faces = np.ascontiguousarray(mesh_faces)
+            if mesh_faces.flags.c_contiguous:
+                faces = mesh_faces
+            else:   # reversed (inside out)
+                faces = empty("faces", (nf, 3), np.int32)
+                faces[:] = mesh_faces
         else:
             if m.identity:   # copied, not multiplied (as for one object)
                 pos[a:b] = positions
@@ -476,12 +481,15 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         variant.zbuffer and not variant.blend, ws.empty, shadow)
     nk = new_clip.shape[0]
     if nk:   # the vertices made by clipping go after the others
-        new_screen = np.empty((nk, 4))
-        new_sattrs = np.empty_like(new_attrs)
-        geometry.screen_vertices(new_clip, new_attrs, bw, bh, bpersp, 0, nk, new_screen,
-                                 new_sattrs)
-        screen = np.concatenate([screen, new_screen])
-        sattrs = np.concatenate([sattrs, new_sattrs])
+        # Into kept buffers (a concatenation's fresh pages cost more than the copy: 70
+        # ms a frame for the clipping benchmark's 17 MB).
+        all_screen = ws.empty("screen and clipped", (nv + nk, 4))
+        all_sattrs = ws.empty("sattrs and clipped", (nv + nk, lay.size))
+        all_screen[:nv] = screen
+        all_sattrs[:nv] = sattrs
+        screen, sattrs = all_screen, all_sattrs
+        geometry.screen_vertices(new_clip, new_attrs, bw, bh, bpersp, 0, nk, screen[nv:],
+                                 sattrs[nv:])
     t1 = time.perf_counter()
 
     band_start, band_tris = bands.bin_triangles(screen, tris, bh, pool, threads, ws.empty)
