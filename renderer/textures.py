@@ -654,7 +654,10 @@ def wrap_index(i, n, mode):
     repeat: i mod n (floored, so -1 -> n - 1); clamp: to [0, n - 1] (GL_CLAMP_TO_EDGE);
     mirror: GL_MIRRORED_REPEAT, period 2n, k = i mod 2n and k in [n, 2n) -> 2n - 1 - k
     (computed as r = i mod n, reversed to n - 1 - r when floor(i / n) is odd).
-    Indices already in [0, n) return at once, with no division.
+    Indices already in [0, n) return at once, with no division; a side that is a power
+    of two wraps by a mask (r = i & (n - 1), and floor(i / n) is odd where bit n of i is
+    set, in two's complement for negative i too): a 64-bit integer division costs more
+    than the rest of a nearest sample.
     """
     if 0 <= i < n:  # every mode leaves [0, n) as it is
         return i
@@ -662,6 +665,11 @@ def wrap_index(i, n, mode):
         return 0
     if mode == WRAP_CLAMP:
         return 0 if i < 0 else n - 1
+    if n & (n - 1) == 0:
+        r = i & (n - 1)
+        if mode == WRAP_MIRROR and i & n != 0:
+            return n - 1 - r
+        return r
     q = i // n  # floored: i = q n + r with r in [0, n)
     r = i - q * n
     if mode == WRAP_MIRROR and q % 2 != 0:  # odd periods run backwards

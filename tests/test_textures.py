@@ -223,6 +223,23 @@ def test_wrap_index_is_in_range_and_has_its_period(i, n):
     assert tx.wrap_index(i, n, CLAMP) == min(max(i, 0), n - 1)
 
 
+def _wrap_reference(i, n, mode):
+    """The wrap rules in Python's floored integer arithmetic."""
+    if mode == CLAMP:
+        return min(max(i, 0), n - 1)
+    r = i % n
+    return n - 1 - r if mode == MIRROR and (i // n) % 2 else r
+
+
+@given(st.integers(-2**40, 2**40), st.sampled_from([1, 2, 4, 8, 256, 1024, 2**20, 3, 5, 100]))
+def test_wrap_index_masks_of_a_power_of_two_agree_with_floored_division(i, n):
+    """A power-of-two side wraps by a mask (no division): the same texel as the floored
+    quotient and remainder, negative indices and both periods of mirror included."""
+    for mode in (REPEAT, CLAMP, MIRROR):
+        for k in (i, -i, i * n, -n - 1, 2 * n - 1, -2 * n):
+            assert tx.wrap_index(k, n, mode) == _wrap_reference(k, n, mode), (k, n, mode)
+
+
 @given(st.integers(-10**12, 10**12),
        st.one_of(st.integers(1, 50), st.sampled_from([1, 2, 4, 64, 256, 1024, 2**20])))
 def test_wrap_pair_is_wrap_index_of_i_and_i_plus_1(i, n):

@@ -793,6 +793,12 @@ def raster_kernel(variant):
                     lo, hi = R1_LO, R1_HI
                 else:
                     lo, hi = R2_LO, R2_HI
+                # A constant colour's D and S, read once a triangle: the colour buffer is
+                # float32 like tri_colour, so LLVM, not knowing that they never overlap,
+                # would read them again after every pixel's write.
+                cdr = cdg = cdb = csr = csg = csb = 0.0
+                if kind == KIND_CONST:
+                    cdr, cdg, cdb, csr, csg, csb = triangle_light(tri_colour, t)
                 has_uv = NEED_UV and lo <= R_UV < hi
                 has_obj = PROCEDURAL and lo <= R_OBJ < hi
                 need_w = PERSP and (kind != KIND_CONST or has_uv or has_obj)
@@ -941,7 +947,7 @@ def raster_kernel(variant):
                             shaded += 1
                             # Lighting: the light D (multiplied by the texture) and S.
                             if kind == KIND_CONST:
-                                dr, dg, db, sr, sg, sb = triangle_light(tri_colour, t)
+                                dr, dg, db, sr, sg, sb = cdr, cdg, cdb, csr, csg, csb
                             elif HAS_VCOLOR and kind == KIND_VCOLOR:
                                 dr, dg, db, sr, sg, sb = vertex_light(span, R, k, HAS_S)
                             else:
