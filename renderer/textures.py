@@ -946,6 +946,163 @@ def lod_span(span, n, rd, rl, textures, levels, scales, t):
             span[rl + 1, k] = frac
 
 
+@njit(cache=True, forceinline=True)
+def span_sampled(levels, textures, t):
+    """Whether :func:`sample_span` serves image texture t: both sides of its level 0 are
+    powers of two (so are its mip levels'), where a wrap is exact float arithmetic."""
+    first = textures[t, TEX_FIRST_LEVEL]
+    w = levels[first, LEVEL_WIDTH]
+    h = levels[first, LEVEL_HEIGHT]
+    return w > 0 and h > 0 and w & (w - 1) == 0 and h & (h - 1) == 0
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
+def _wrap_float(f, n, inv, mode):
+    """wrap_index of the integer-valued float f (|f| < 2**52) for a power-of-two side n
+    (inv = 1 / n), in float arithmetic, which is exact here (f inv only moves the
+    exponent): the same texel, with no branch, so that a loop over a span's pixels
+    vectorises. ``mode`` is a constant where it is called (see _texel_addresses). The
+    floors are np.floor's, a float: math.floor's is an int64, whose conversions AVX2
+    cannot do four at a time."""
+    if mode == WRAP_CLAMP:
+        return min(max(f, 0.0), n - 1.0)
+    q = np.floor(f * inv)
+    r = f - n * q
+    if mode == WRAP_MIRROR:
+        return n - 1.0 - r if q - 2.0 * np.floor(0.5 * q) != 0.0 else r
+    return r
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
+def _reduce_span(x, n, mode):
+    """_reduce without its fmod: NaN gives 0, clamp limits to [-1, n + 1]; a repeated or
+    mirrored |x| >= COORD_REDUCE is left as it is, for the caller to redo (see
+    :func:`sample_span`)."""
+    x = 0.0 if x != x else x
+    if mode == WRAP_CLAMP:
+        return min(max(x, -1.0), n + 1.0)
+    return x
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
+def _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv, mode):
+    """sample_span's first pass, at the level in row ``row`` of ``levels``: each pixel's
+    four texel addresses into rows rs..rs + 3 and its weights alpha, beta into rows
+    rs + 4, rs + 5 (_filter_level's); returns the number of pixels too far out for it."""
+    off = float(levels[row, LEVEL_OFFSET])
+    w = float(levels[row, LEVEL_WIDTH])
+    h = float(levels[row, LEVEL_HEIGHT])
+    inv_w = 1.0 / w
+    inv_h = 1.0 / h
+    outside = 0
+    for k in range(n):
+        us = span[ruv, k] * su
+        vs = span[ruv + 1, k] * sv
+        x = _reduce_span(us * w - 0.5 if linear else us * w, w, mode)
+        y = _reduce_span(vs * h - 0.5 if linear else vs * h, h, mode)
+        outside += 0 if (abs(x) < COORD_REDUCE and abs(y) < COORD_REDUCE) else 1
+        fx = np.floor(x)
+        fy = np.floor(y)
+        i0 = _wrap_float(fx, w, inv_w, mode)
+        j0 = _wrap_float(fy, h, inv_h, mode)
+        i1 = _wrap_float(fx + 1.0, w, inv_w, mode) if linear else i0
+        j1 = _wrap_float(fy + 1.0, h, inv_h, mode) if linear else j0
+        span[rs, k] = off + j0 * w + i0
+        span[rs + 1, k] = off + j0 * w + i1
+        span[rs + 2, k] = off + j1 * w + i0
+        span[rs + 3, k] = off + j1 * w + i1
+        span[rs + 4, k] = x - fx if linear else 0.0
+        span[rs + 5, k] = y - fy if linear else 0.0
+    return outside
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def sample_span(span, n, ruv, rl, trilinear, rout, rs, texels, levels, textures, scales,
+                t):
+    """sample_level of image texture t (see :func:`span_sampled`) for the n pixels of a
+    span, to the same bits, in passes that have no calls and few branches: per level, one
+    pass finds each pixel's four texel addresses and weights (as floats: exact integers),
+    one fetches and blends them.
+
+    ``span`` is a (rows, width) float64 scratch table: (u, v) in rows ruv, ruv + 1; with
+    ``trilinear`` the level and next-level weight of :func:`lod_span` in rows rl, rl + 1
+    (else level 0 alone, as :func:`sample` takes it for nearest and bilinear); the colour
+    goes to rows rout..rout + 2; rows rs..rs + 5 are scratch (the four addresses, alpha,
+    beta). The passes serve a span whose pixels share one level (trilinear: most spans of
+    a chunk's length, a level changes slowly along a row); a span over two or more
+    levels, or with a coordinate too large for the floor (repeat and mirror beyond
+    COORD_REDUCE, which sample_level reduces with fmod), is done by sample_level pixel by
+    pixel.
+    """
+    first = textures[t, TEX_FIRST_LEVEL]
+    count = textures[t, TEX_N_LEVELS]
+    mode = textures[t, TEX_WRAP]
+    linear = textures[t, TEX_FILTER] != FILTER_NEAREST
+    su = scales[t, 0]
+    sv = scales[t, 1]
+    level = 0
+    taps = 1
+    uniform = True
+    if trilinear:
+        low = span[rl, 0]
+        high = low
+        blend = 0.0
+        for k in range(n):
+            low = min(low, span[rl, k])
+            high = max(high, span[rl, k])
+            blend = max(blend, span[rl + 1, k])
+        uniform = low == high
+        level = np.int64(low)
+        taps = 2 if blend > 0.0 else 1
+    outside = 0 if uniform else 1
+    for tap in range(taps if uniform else 0):
+        # Pass 1: the four texels' addresses and the weights, at one level, with the
+        # wrap mode a constant of the loop.
+        row = first + min(level + tap, count - 1)
+        if mode == WRAP_REPEAT:
+            outside += _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv,
+                                        WRAP_REPEAT)
+        elif mode == WRAP_CLAMP:
+            outside += _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv,
+                                        WRAP_CLAMP)
+        else:
+            outside += _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv,
+                                        WRAP_MIRROR)
+        if outside:
+            break
+        # Pass 2: the four texels blended (_filter_level), and the level weighted into
+        # the colour as sample_level sums it (tap 1 only where its weight is not 0).
+        for k in range(n):
+            a = span[rs + 4, k]
+            b = span[rs + 5, k]
+            w00 = (1.0 - a) * (1.0 - b)
+            w10 = a * (1.0 - b)
+            w01 = (1.0 - a) * b
+            w11 = a * b
+            k00 = np.int64(span[rs, k])
+            k10 = np.int64(span[rs + 1, k])
+            k01 = np.int64(span[rs + 2, k])
+            k11 = np.int64(span[rs + 3, k])
+            frac = span[rl + 1, k] if trilinear else 0.0
+            weight = frac if tap == 1 else 1.0 - frac
+            for c in range(3):
+                value = (w00 * float(texels[k00, c]) + w10 * float(texels[k10, c])
+                         + w01 * float(texels[k01, c]) + w11 * float(texels[k11, c]))
+                if tap == 0:
+                    span[rout + c, k] = 0.0 + weight * value
+                elif frac > 0.0:
+                    span[rout + c, k] += weight * value
+    if outside:
+        for k in range(n):
+            lo = np.int64(span[rl, k]) if trilinear else 0
+            frac = span[rl + 1, k] if trilinear else 0.0
+            r, g, b = sample_level(texels, levels, textures, scales, t, span[ruv, k],
+                                   span[ruv + 1, k], lo, frac)
+            span[rout, k] = r
+            span[rout + 1, k] = g
+            span[rout + 2, k] = b
+
+
 @njit(cache=True)
 def sample_height_gradient(texels, levels, textures, scales, t, u, v):
     """Gradient (dh/du, dh/dv) of texture t's luminance h, for bump maps.

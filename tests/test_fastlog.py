@@ -98,3 +98,78 @@ def test_lod_span_then_sample_level_gives_sample_bits(shape, wrap):
     levels = span[6]
     assert levels.min() == 0 and levels.max() == pack.textures[0, tx.TEX_N_LEVELS] - 1
     assert np.count_nonzero((span[7] > 0.0) & (span[7] < 1.0)) > n // 4
+
+
+# ------------------------------------------------------------- sample_span against sample
+
+
+@njit(cache=True)
+def _texels_by_span(span, n, trilinear, texels, levels, textures, scales, t, out):
+    if trilinear:
+        tx.lod_span(span, n, 2, 6, textures, levels, scales, t)
+    tx.sample_span(span, n, 0, 6, trilinear, 8, 11, texels, levels, textures, scales, t)
+    for c in range(3):
+        for k in range(n):
+            out[c, k] = span[8 + c, k]
+
+
+@pytest.mark.parametrize("shape", [(64, 64), (256, 32), (1, 8), (2, 1)])
+@pytest.mark.parametrize("wrap", ["repeat", "clamp", "mirror"])
+@pytest.mark.parametrize("filter", ["nearest", "bilinear", "trilinear"])
+def test_sample_span_gives_sample_bits(shape, wrap, filter):
+    """The kernels' long spans fetch and blend the colour texture's texels a span at a
+    time (textures.sample_span, powers of two); short spans call sample(). Both must give
+    the same bits, at coordinates far out (1e6, 2**52 and beyond, which sample reduces
+    with fmod), negative, NaN and inf included, in every wrap mode and filter."""
+    rng = np.random.default_rng(sum(shape) + len(wrap) + len(filter))
+    image = rng.random(shape + (3,)).astype(np.float32)
+    pack = tx.pack([tx.make_texture(image, filter=filter, wrap=wrap, scale=(3.0, 0.7))])
+    assert tx.span_sampled(pack.levels, pack.textures, 0)
+    n = 2000
+    span = np.zeros((17, n))
+    span[0] = rng.normal(0.0, 5.0, n)
+    span[1] = rng.normal(0.0, 5.0, n)
+    span[0, :200] *= 1e6
+    span[2:6] = rng.normal(0.0, 1.0, (4, n)) * np.exp(rng.uniform(-12.0, 3.0, (4, n)))
+    arrays = pack.arrays + (0,)
+    want = np.zeros((3, n))
+    _by_pixel(span, n, *arrays, want)
+    trilinear = filter == "trilinear"
+    # Spans of 128 pixels as the kernel draws them: most without a far-out coordinate,
+    # then spans with one (NaN, inf, 2**52 and beyond: redone pixel by pixel).
+    got = np.zeros((3, n))
+    for first in range(0, n, 128):
+        part = np.ascontiguousarray(span[:, first:first + 128])
+        out = np.zeros((3, part.shape[1]))
+        _texels_by_span(part, part.shape[1], trilinear, *arrays, out)
+        got[:, first:first + 128] = out
+    assert np.array_equal(want.view(np.int64), got.view(np.int64))
+    # Spans whose pixels share one level (the derivatives alike across each span, as
+    # along a row of a ground plane), which sample_span does in passes, level by level.
+    same = span.copy()
+    for first in range(0, n, 128):
+        same[2:6, first:first + 128] = span[2:6, first:first + 1]
+    want = np.zeros((3, n))
+    _by_pixel(same, n, *arrays, want)
+    for first in range(0, n, 128):
+        part = np.ascontiguousarray(same[:, first:first + 128])
+        out = np.zeros((3, part.shape[1]))
+        _texels_by_span(part, part.shape[1], trilinear, *arrays, out)
+        got[:, first:first + 128] = out
+    assert np.array_equal(want.view(np.int64), got.view(np.int64))
+    for far in (math.nan, math.inf, -math.inf, 2.0 ** 52, -3.0 * 2.0 ** 53, 1e300):
+        part = span[:, :128].copy()
+        part[0, 5] = far
+        part[1, 9] = far
+        want_part = np.zeros((3, 128))
+        _by_pixel(part, 128, *arrays, want_part)
+        out = np.zeros((3, 128))
+        _texels_by_span(part, 128, trilinear, *arrays, out)
+        assert np.array_equal(want_part.view(np.int64), out.view(np.int64)), far
+
+
+def test_sample_span_serves_powers_of_two_only():
+    for shape, served in (((64, 32), True), ((1, 1), True), ((37, 5), False),
+                          ((64, 48), False)):
+        pack = tx.pack([tx.make_texture(np.zeros(shape + (3,), np.float32))])
+        assert tx.span_sampled(pack.levels, pack.textures, 0) == served, shape

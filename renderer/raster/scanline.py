@@ -150,6 +150,8 @@ class SpanRows(NamedTuple):
     lod: int           # 2 rows: textures.lod_span's mip level and blend weight
     size: int
     shadow: int = -1   # 1 row: a light's lit fraction in shading.light_span (shadows only)
+    texel: int = -1    # 3 rows: the colour texture's texel, by textures.sample_span
+    texel_scratch: int = -1   # 6 rows: textures.sample_span's scratch
 
 
 def span_rows(layout, shadow=False):
@@ -164,7 +166,8 @@ def span_rows(layout, shadow=False):
     at = ROW_ATTR + layout.size
     scratch = {}
     for name, height in (("dx", 1), ("w", 1), ("duv", 4), ("view_vec", 3), ("light", 6),
-                         ("light_scratch", 4), ("lod", 2), ("shadow", 1 if shadow else 0)):
+                         ("light_scratch", 4), ("lod", 2), ("shadow", 1 if shadow else 0),
+                         ("texel", 3), ("texel_scratch", 6)):
         scratch[name] = at if height else -1
         at += height
     return SpanRows(z=ROW_Z, q=ROW_Q, col_d=row(layout.col_d), col_s=row(layout.col_s),
@@ -772,6 +775,8 @@ def raster_kernel(variant):
                 lod_span = (NEED_LOD and tex_kind == TEX_IMAGE
                             and tex_table[tex_id, textures.TEX_FILTER]
                             == textures.FILTER_TRILINEAR)
+                tex_pow2 = (TEXTURED and tex_kind == TEX_IMAGE
+                            and textures.span_sampled(levels, tex_table, tex_id))
                 spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if SPEC_MAP else TEX_NONE
                 spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
                 bumpy_mat = BUMPY and (
@@ -916,6 +921,13 @@ def raster_kernel(variant):
                         if level_span:
                             textures.lod_span(span, n, R.duv, R.lod, tex_table, levels,
                                               tex_scales, tex_id)
+                        # -------- the colour texture's texels a span at a time (the
+                        # same bits as sample_level, vectorised where it can be).
+                        texel_span = TEXTURED and tex_pow2 and long_span
+                        if texel_span:
+                            textures.sample_span(span, n, R.uv, R.lod, level_span, R.texel,
+                                                 R.texel_scratch, texels, levels, tex_table,
+                                                 tex_scales, tex_id)
 
                         # -------- per visible pixel: lighting, texel fetch, the colour
                         for k in range(n):
@@ -979,7 +991,9 @@ def raster_kernel(variant):
                             # -------- texel fetch: the colour texture multiplies D, the
                             # specular map S.
                             if TEXTURED and tex_kind != TEX_NONE:
-                                if level_span:   # at the level lod_span found for the span
+                                if texel_span:
+                                    tr, tg, tb = span_vec3(span, R.texel, k)
+                                elif level_span:   # at the level lod_span found
                                     tr, tg, tb = textures.sample_level(
                                         texels, levels, tex_table, tex_scales, tex_id, u, v,
                                         int(span[R.lod, k]), span[R.lod + 1, k])
