@@ -114,3 +114,22 @@ def test_llvmpipe_is_timed_on_an_rgba8_framebuffer(gl, tiny, monkeypatch):
     assert len(timed) == 1 and timed[0][1] == 3
     assert out["median_s"] == timed[0][2]
     assert [c[0] for c in calls if c[0] != "f1"] == ["f4"]
+
+
+def test_fill_ladder_adds_one_stage_a_rung():
+    """benchmarks/fill.py's rungs load, and each differs from fill_plain.yaml in what it
+    says it adds: the painter's unlit plane, the z-buffer, ..., the three filters."""
+    import renderer
+    from renderer import variants
+    from renderer.benchmarks import fill
+
+    scenes = [renderer.load_scene(fill.HERE / "fill_plain.yaml", overrides)
+              for _, _, overrides in fill.LADDER]
+    flags = [variants.variant_for(scene) for scene in scenes]
+    assert not flags[0].zbuffer and all(v.zbuffer for v in flags[1:])
+    assert [v.has_pixel for v in flags] == [False, False, False] + [True] * 6
+    assert [len(s.lights) for s in scenes[2:6]] == [2, 2, 2, 3]
+    filters = [s.objects[0].material.texture for s in scenes]
+    assert filters[:6] == [None] * 6
+    assert [t.filter for t in filters[6:]] == ["nearest", "bilinear", "trilinear"]
+    assert fill.bytes_per_pixel(False) == 39 and fill.bytes_per_pixel(True) == 63
