@@ -548,7 +548,8 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     if pool is None or workers == 1:
         draw(0)
     else:
-        pool.map(draw, range(workers), stop=stop.set)
+        # This thread only waits here, so that Ctrl-C reaches it at once.
+        pool.map(draw, range(workers), stop=stop.set, here=False)
     t3 = time.perf_counter()
     if not fused:
         if pool is None or workers == 1:

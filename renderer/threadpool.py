@@ -5,9 +5,9 @@ the raster bands, ...). With a ThreadPoolExecutor made per render, each step was
 submission per share and a wait, and the threads were started anew each frame: on a
 small scene the waiting cost more than the work. So:
 
-- :func:`pool` gives the kept :class:`Pool` for a number of threads (``threads - 1``
-  workers: the calling thread does the first share itself, instead of sleeping until
-  the others are done), made on first use and kept until :func:`shutdown` or the end
+- :func:`pool` gives the kept :class:`Pool` for a number of threads (the calling
+  thread does the first share itself, instead of sleeping until the others are done,
+  and threads - 1 workers the others), made on first use and kept until :func:`shutdown` or the end
   of the process (idle workers end with the interpreter, as any executor's do); a
   forked child starts without one.
 - :data:`MIN_SHARE` is the smallest share of per-vertex or per-face work worth handing
@@ -40,22 +40,28 @@ class Pool:
 
     def __init__(self, threads):
         self.threads = threads
-        self._executor = ThreadPoolExecutor(max(1, threads - 1),
-                                            thread_name_prefix="scanline-render")
+        # Up to ``threads`` workers, started as needed: threads - 1 while the caller
+        # takes a share, all of them for map(here=False).
+        self._executor = ThreadPoolExecutor(threads, thread_name_prefix="scanline-render")
 
-    def map(self, work, items, stop=None):
-        """[work(item) for item in items], the first in this thread, the rest in the
-        workers. If any raises (an interrupt in this thread included), ``stop()`` is
-        called when given (the raster threads' signal to end early), the shares not
-        started are cancelled and those running are waited for, so that nothing of this
-        step still runs (or writes into its arrays) when the exception leaves."""
+    def map(self, work, items, stop=None, here=True):
+        """[work(item) for item in items], the first in this thread (unless ``here`` is
+        False), the rest in the workers. If any raises (an interrupt included),
+        ``stop()`` is called when given (the raster threads' signal to end early), the
+        shares not started are cancelled and those running are waited for, so that
+        nothing of this step still runs (or writes into its arrays) when the exception
+        leaves.
+
+        here=False is for long steps that an interrupt must stop promptly (the raster
+        bands): this thread then only waits, and a signal's handler runs at once instead
+        of after this thread's current piece of work."""
         items = list(items)
-        if len(items) <= 1:
+        if here and len(items) <= 1:
             return [work(item) for item in items]
-        futures = [self._executor.submit(work, item) for item in items[1:]]
+        futures = [self._executor.submit(work, item) for item in items[here:]]
         try:
-            first = work(items[0])
-            return [first] + [f.result() for f in futures]
+            first = [work(items[0])] if here else []
+            return first + [f.result() for f in futures]
         except BaseException:
             if stop is not None:
                 stop()

@@ -38,6 +38,9 @@ def test_map_runs_the_first_share_here_and_the_others_in_kept_workers():
     assert [k for k, _ in where] == list(range(5))
     assert where[0][1] == threading.get_ident()
     assert all(ident != threading.get_ident() for _, ident in where[1:])
+    away = pool.map(lambda k: (k, threading.get_ident()), range(3), here=False)
+    assert [k for k, _ in away] == [0, 1, 2]
+    assert all(ident != threading.get_ident() for _, ident in away)
 
 
 def test_an_interrupt_in_the_callers_share_stops_and_waits_for_the_others():
