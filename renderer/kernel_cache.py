@@ -225,10 +225,57 @@ def _from_cache_loading(exc):
     return False
 
 
+def _ours(function):
+    """Whether ``function`` (a kernel's Python function) belongs to this package."""
+    module = getattr(function, "__module__", None) or ""
+    return module == __package__ or module.startswith(__package__ + ".")
+
+
+def load_lightly():
+    """Have Numba load this package's cached kernels without readying its compiler.
+
+    Before it reads a cached function, Numba's ``Cache.load_overload`` refreshes the
+    target context: it imports every typing and lowering module it has (strings, typed
+    containers, random generators, polynomials, ...) and installs their registries,
+    about 85 ms of a warm ``scanline render`` (half a second in all), of which a kernel
+    read from the cache uses nothing: its machine code is compiled and linked already.
+    What reading one needs is the code generator (made with the context) and Numba's
+    runtime (NRT: the kernels allocate arrays), which is what this loader readies. A
+    cache miss compiles exactly as before, since Numba's compiler refreshes both
+    contexts itself when it starts (``CompilerBase``). Functions of other packages keep
+    Numba's own loader; a Numba without the methods used here keeps it too.
+
+    Installed once per process, by :func:`recovering` (every render goes through it).
+    """
+    from numba.core import caching
+
+    cache = caching.Cache
+    if getattr(cache.load_overload, "scanline_light", False):
+        return
+    if not all(hasattr(cache, name) for name in
+               ("_guard_against_spurious_io_errors", "_load_overload")):
+        return
+    from numba.core.runtime import rtsys
+
+    numba_load = cache.load_overload
+
+    def load_overload(self, sig, target_context):
+        if not _ours(getattr(self, "_py_func", None)):
+            return numba_load(self, sig, target_context)
+        rtsys.initialize(target_context)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    load_overload.scanline_light = True
+    cache.load_overload = load_overload
+
+
 def recovering(call):
     """``call()``, but if reading a cached kernel fails (a corrupt or truncated file:
     an UnpicklingError, an EOFError, ...), drop this package's cached kernels, say so in
-    one line on stderr, and call again: the kernels compile anew."""
+    one line on stderr, and call again: the kernels compile anew. Cached kernels are
+    read with :func:`load_lightly`'s loader."""
+    load_lightly()
     try:
         return call()
     except Exception as exc:       # noqa: BLE001 - only Numba's cache reading is handled

@@ -1,0 +1,77 @@
+"""A warm start: a whole `scanline render` process whose kernels are all in the cache
+imports and readies only what the scene uses (docs/benchmarks.md, "Warm start")."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+from conftest import ROOT, SCENES
+from renderer import images
+
+SCENE = SCENES / "shading_modes.yaml"     # the scene `scanline bench` times
+
+#: The command line in a process of its own, as `scanline render` runs it, then what it
+#: imported, and how many functions Numba compiled meanwhile (0: all loaded from cache).
+PROBE = """
+import json, sys
+from numba.core import event
+from renderer.cli.main import main
+with event.install_recorder("numba:compile") as recorded:
+    try:
+        main.main(args=sys.argv[1:], prog_name="scanline")
+    except SystemExit as done:
+        assert not done.code, done.code
+compiled = sum(1 for _, ev in recorded.buffer if ev.is_start)
+print(json.dumps({"compiled": compiled, "modules": sorted(sys.modules)}))
+"""
+
+
+def _render(tmp_path, name):
+    out = tmp_path / name
+    done = subprocess.run([sys.executable, "-c", PROBE, "render", str(SCENE), "-o", str(out),
+                           "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1]), images.read_image(out)
+
+
+def test_a_warm_render_imports_only_what_the_scene_uses(tmp_path):
+    _render(tmp_path, "first.png")                 # fills the cache if it was not
+    report, image = _render(tmp_path, "warm.png")
+    assert report["compiled"] == 0
+    modules = set(report["modules"])
+    # Loaded from the cache, the kernels need none of Numba's typing and lowering
+    # registries (kernel_cache.load_lightly): these modules are imported only by them.
+    assert not modules & {"numba.np.random.generator_methods", "numba.typed.typeddict",
+                          "numba.np.polynomial.polynomial_core",
+                          "numba.experimental.jitclass.boxing"}, modules
+    # Nor anything the scene does not use: meshes from other formats, the outputs
+    # beyond colour, many images, the other commands.
+    assert not modules & {"trimesh", "renderer.outputs", "renderer.sheets",
+                          "renderer.batch", "renderer.diagnostics", "renderer.cli.bench",
+                          "dask", "distributed", "imageio", "OpenEXR"}, modules
+    assert "renderer.raster.scanline" in modules        # the probe sees what ran
+    assert np.array_equal(image, images.read_image(ROOT / "tests" / "golden" /
+                                                   "shading_modes.png"))
+
+
+def test_compiling_after_a_light_load_readies_the_compiler(tmp_path):
+    """A kernel read lightly from the cache, then a new function compiled in the same
+    process: the compiler has every registry it needs (a dict, strings, np.random)."""
+    code = f"""
+import numpy as np
+from numba import njit
+import renderer
+renderer.render(renderer.load_scene({str(SCENE)!r}, ["image.width=64", "image.height=48"]))
+@njit
+def uses_the_registries(n):
+    names = {{}}
+    for i in range(n):
+        names[str(i)] = np.random.random() < 2.0
+    return len(names)
+print(uses_the_registries(7))
+"""
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "7"
