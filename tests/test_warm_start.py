@@ -42,9 +42,9 @@ def test_a_warm_render_imports_only_what_the_scene_uses(tmp_path):
     modules = set(report["modules"])
     # Loaded from the cache, the kernels need none of Numba's typing and lowering
     # registries (kernel_cache.load_lightly): these modules are imported only by them.
-    assert not modules & {"numba.np.random.generator_methods", "numba.typed.typeddict",
-                          "numba.np.polynomial.polynomial_core",
-                          "numba.experimental.jitclass.boxing"}, modules
+    assert not modules & {"numba.np.random.generator_methods", "numba.typed.dictimpl",
+                          "numba.np.polynomial.polynomial_functions", "numba.np.linalg",
+                          "numba.core.typing.setdecl"}, modules
     # Nor anything the scene does not use: meshes from other formats, the outputs
     # beyond colour, many images, the other commands.
     assert not modules & {"trimesh", "renderer.outputs", "renderer.sheets",
