@@ -3,6 +3,7 @@
 Every error caused by input is one line on standard error naming the file and the key
 or line, with exit status 2; ``diff`` exits 1 when images differ beyond the limits.
 """
+import gc
 import os
 import signal
 import sys
@@ -56,6 +57,31 @@ class _Group(click.Group):
         except (click.Abort, KeyboardInterrupt):
             click.echo("interrupted", err=True)
             sys.exit(130)
+
+
+#: True in the ``scanline`` process itself (set by :func:`run`), False where a program
+#: calls ``main`` (the tests' CliRunner): only then does render pause the collector.
+_whole_process = False
+
+
+def _pause_collector():
+    """Pause Python's cyclic garbage collector for a ``scanline render`` process's
+    start-up: its imports (Numba's above all) make some 70,000 long-lived container
+    objects, which the collector would traverse again and again (170 collections, 40 ms
+    or more of a warm half-second process) to free almost nothing.
+    :func:`_resume_collector` freezes what start-up made (never traversed again) and
+    collects as usual from there: rendering, compiling and many frames are collected as
+    they always were. Returns whether it paused."""
+    if not _whole_process or not gc.isenabled():
+        return False
+    gc.disable()
+    return True
+
+
+def _resume_collector(paused):
+    if paused and not gc.isenabled():
+        gc.freeze()
+        gc.enable()
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
@@ -140,6 +166,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     and a warning on standard error when nothing was drawn, saying why. Several images
     render in this process (kernels compile once), or on Dask workers with --workers or
     --scheduler; a progress bar shows on a terminal."""
+    paused = _pause_collector()   # until the imports are done (an error ends the process)
     from renderer import images, scene as scene_mod
 
     from . import batch
@@ -157,6 +184,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     if many:
         if stats:
             raise click.UsageError("--stats reports one image; render one scene for it")
+        _resume_collector(paused)
         sys.exit(batch.run(loaded, output, frames, workers, scheduler, threads, resume,
                            quiet, aov, depth_scale))
     (_, loaded), = loaded
@@ -178,6 +206,8 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
                             loaded.render.samples ** 2,
                             pipeline.buffer_bytes_per_sample(variant))
     from .compiling import CompileWatch, estimate, say_compiling, split_stages
+
+    _resume_collector(paused)
 
     # With an empty kernel cache: the raster kernel compiles in a second process while
     # this one compiles the geometry stage. Either compiling is said on stderr, once.
@@ -278,6 +308,8 @@ def run(argv=None):
     the command's status instead. Errors that are not exits (a bug's traceback) take the
     normal way out.
     """
+    global _whole_process
+    _whole_process = True
     signal.signal(signal.SIGTERM, _terminated)
     try:
         main.main(args=argv, prog_name="scanline")

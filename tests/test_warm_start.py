@@ -11,19 +11,25 @@ from renderer import images
 
 SCENE = SCENES / "shading_modes.yaml"     # the scene `scanline bench` times
 
-#: The command line in a process of its own, as `scanline render` runs it, then what it
-#: imported, and how many functions Numba compiled meanwhile (0: all loaded from cache).
+#: The command line in a process of its own, through run() as `scanline render` runs it;
+#: at its quick exit (os._exit) the probe reports what the process imported, how many
+#: functions Numba compiled (0: all loaded from the cache) and the garbage collector's
+#: state (paused for start-up only, then frozen and collecting again).
 PROBE = """
-import json, sys
+import gc, json, os, sys
 from numba.core import event
-from renderer.cli.main import main
-with event.install_recorder("numba:compile") as recorded:
-    try:
-        main.main(args=sys.argv[1:], prog_name="scanline")
-    except SystemExit as done:
-        assert not done.code, done.code
-compiled = sum(1 for _, ev in recorded.buffer if ev.is_start)
-print(json.dumps({"compiled": compiled, "modules": sorted(sys.modules)}))
+from renderer.cli.main import run
+recorder = event.install_recorder("numba:compile")
+recorded = recorder.__enter__()
+quick_exit = os._exit
+def report(status):
+    compiled = sum(1 for _, ev in recorded.buffer if ev.is_start)
+    print(json.dumps({"status": status, "compiled": compiled, "modules": sorted(sys.modules),
+                      "collecting": gc.isenabled(), "frozen": gc.get_freeze_count()}))
+    sys.stdout.flush()
+    quick_exit(status)
+os._exit = report
+run(sys.argv[1:])
 """
 
 
@@ -32,13 +38,16 @@ def _render(tmp_path, name):
     done = subprocess.run([sys.executable, "-c", PROBE, "render", str(SCENE), "-o", str(out),
                            "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    return json.loads(done.stdout.strip().splitlines()[-1]), images.read_image(out)
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    assert report["status"] == 0
+    return report, images.read_image(out)
 
 
 def test_a_warm_render_imports_only_what_the_scene_uses(tmp_path):
     _render(tmp_path, "first.png")                 # fills the cache if it was not
     report, image = _render(tmp_path, "warm.png")
     assert report["compiled"] == 0
+    assert report["collecting"] and report["frozen"] > 10000    # start-up's objects
     modules = set(report["modules"])
     # Loaded from the cache, the kernels need none of Numba's typing and lowering
     # registries (kernel_cache.load_lightly): these modules are imported only by them.
