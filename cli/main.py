@@ -169,11 +169,13 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     paused = _pause_collector()   # until the imports are done (an error ends the process)
     from renderer import images, scene as scene_mod
 
-    from . import batch
-
     start = time.perf_counter()
     aov = _parse_aovs(aovs, depth_scale)
-    frames = batch.parse_frames(frame_range)
+    frames = None
+    if frame_range is not None:    # cli/batch.py is for many images; one does without
+        from .batch import parse_frames
+
+        frames = parse_frames(frame_range)
     overrides = _overrides(width, height, samples, sets)
     loaded = [(Path(path).stem, scene_mod.load_scene(path, overrides)) for path in scenes]
     many = (len(loaded) > 1 or workers or scheduler or frames is not None or resume
@@ -185,6 +187,8 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
         if stats:
             raise click.UsageError("--stats reports one image; render one scene for it")
         _resume_collector(paused)
+        from . import batch
+
         sys.exit(batch.run(loaded, output, frames, workers, scheduler, threads, resume,
                            quiet, aov, depth_scale))
     (_, loaded), = loaded
