@@ -1,7 +1,8 @@
 """``scanline compile [SCENE...]``: fill the kernel cache ahead of time.
 
 For CI images and containers: after it, a render of any of those scenes compiles
-nothing. Without SCENE, every example scene in scenes/ (each variant they use).
+nothing. Without SCENE, every example scene in scenes/ (each variant they use). It also
+writes the package's Python bytecode (:func:`write_bytecode`), for where imports do not.
 
 The scenes are grouped by kernel variant (renderer/variants.py) and compiled in child
 processes, as many at a time as this process may
@@ -110,9 +111,35 @@ def compile_command(scenes, sets, processes):
             total += result["compiled"]
             click.echo(f"the rest of {len(variants) - 1} variants' kernels: "
                        f"{result['compiled']} functions compiled, {result['seconds']:.1f} s")
+    modules = write_bytecode()
+    if modules:
+        click.echo(f"bytecode of the package's {modules} Python modules written")
     click.echo(f"compiled {total} functions for {len(paths)} scenes ({len(variants)} "
                f"variants) in {time.perf_counter() - start:.1f} s with up to "
                f"{min(processes, len(jobs))} processes")
+
+
+def write_bytecode():
+    """Byte-compile the package's Python modules into their ``__pycache__``, as pip does
+    for an installed wheel but not for an editable install: where bytecode is not
+    written as modules are imported (PYTHONDONTWRITEBYTECODE, which many container
+    images set), every render would otherwise compile the package's sources again,
+    about 80 ms of a warm start. Returns the number of modules, 0 where the package's
+    folders cannot be written (nothing is said: imports compile as before)."""
+    import compileall
+    import importlib.util
+
+    found = set()
+    for name in ("renderer", "renderer.cli", "renderer.benchmarks"):
+        found.update(Path(p) for p in importlib.util.find_spec(name).submodule_search_locations)
+    # Installed, cli/ and benchmarks/ are folders of renderer/; in a checkout, beside it.
+    folders = [f for f in sorted(found) if not any(g in f.parents for g in found)]
+    ok, modules = True, 0
+    for folder in folders:
+        ok &= bool(compileall.compile_dir(folder, quiet=2))
+        modules += sum(1 for path in folder.rglob("*.py")
+                       if "__pycache__" not in path.parts)
+    return modules if ok else 0
 
 
 def worker(argv):

@@ -20,6 +20,7 @@ def test_compile_fills_the_cache_so_that_a_render_compiles_nothing(tmp_path):
     done = scanline("compile", SCENE, cache=cache)
     assert done.returncode == 0, done.stderr
     assert "functions compiled" in done.stdout and "1 scenes (1 variants)" in done.stdout
+    assert "bytecode of the package's" in done.stdout
     assert any(cache.rglob("*raster_bands_*.nbi"))
     render = scanline("render", SCENE, "-o", tmp_path / "a.png", "--stats", cache=cache)
     assert render.returncode == 0, render.stderr
@@ -40,6 +41,23 @@ def test_compile_fills_the_cache_so_that_a_render_compiles_nothing(tmp_path):
               if line.startswith("time ")}
     # The stages' times no longer hold the compile time they contained.
     assert stages["time raster and shade"] < compile_ms[0]
+
+
+def test_the_packages_bytecode_is_written(tmp_path, monkeypatch):
+    """Where imports write no bytecode (PYTHONDONTWRITEBYTECODE), `scanline compile`
+    does, for every module of the package (here under a prefix, not in the tree)."""
+    import importlib.util
+    from pathlib import Path
+
+    from renderer import pipeline
+    from renderer.cli import compile as compile_cli, main
+
+    monkeypatch.setattr(sys, "pycache_prefix", str(tmp_path))
+    modules = compile_cli.write_bytecode()
+    assert modules > 50
+    for module in (pipeline, main, compile_cli):
+        pyc = Path(importlib.util.cache_from_source(module.__file__))
+        assert tmp_path in pyc.parents and pyc.is_file(), pyc
 
 
 def test_a_bad_scene_is_one_line_and_status_2(tmp_path):
