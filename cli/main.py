@@ -66,12 +66,14 @@ _whole_process = False
 
 def _pause_collector():
     """Pause Python's cyclic garbage collector for a ``scanline render`` process's
-    start-up: its imports (Numba's above all) make some 70,000 long-lived container
-    objects, which the collector would traverse again and again (170 collections, 40 ms
-    or more of a warm half-second process) to free almost nothing.
-    :func:`_resume_collector` freezes what start-up made (never traversed again) and
-    collects as usual from there: rendering, compiling and many frames are collected as
-    they always were. Returns whether it paused."""
+    start-up and its one image: the imports (Numba's above all) make some 70,000
+    long-lived container objects, which the collector would traverse again and again
+    (over 200 collections, 40 ms or more of a warm half-second process) to free almost
+    nothing, and a render whose kernels load from the cache makes little garbage.
+    :func:`_resume_collector` freezes what was made so far (never traversed again) and
+    collects as usual from there: before a batch of images, as soon as a kernel
+    compiles (which makes garbage by the megabyte), and after the image is rendered.
+    Returns whether it paused."""
     if not _whole_process or not gc.isenabled():
         return False
     gc.disable()
@@ -166,7 +168,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     and a warning on standard error when nothing was drawn, saying why. Several images
     render in this process (kernels compile once), or on Dask workers with --workers or
     --scheduler; a progress bar shows on a terminal."""
-    paused = _pause_collector()   # until the imports are done (an error ends the process)
+    paused = _pause_collector()   # until rendered or compiling (an error ends the process)
     from renderer import images, scene as scene_mod
 
     start = time.perf_counter()
@@ -211,13 +213,16 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
                             pipeline.buffer_bytes_per_sample(variant))
     from .compiling import CompileWatch, estimate, say_compiling, split_stages
 
-    _resume_collector(paused)
-
     # With an empty kernel cache: the raster kernel compiles in a second process while
     # this one compiles the geometry stage. Either compiling is said on stderr, once.
     child = precompile.start(variant)
-    watch = CompileWatch(on_first=None if quiet else
-                         lambda: say_compiling(estimate(variant, child)))
+
+    def first_compile():
+        _resume_collector(paused)     # compiling makes garbage: collect it as always
+        if not quiet:
+            say_compiling(estimate(variant, child))
+
+    watch = CompileWatch(on_first=first_compile)
     if child:
         watch.announce()
     loaded_at = time.perf_counter()
@@ -230,6 +235,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
         else:
             image = pipeline.render(loaded, threads=threads, stats=record)
     rendered_at = time.perf_counter()
+    _resume_collector(paused)
     for begin, end in precompile.waits:
         watch.waited(begin, end)
     record.seconds = split_stages(record.seconds, loaded_at, watch.intervals)
