@@ -349,8 +349,10 @@ def kernels(frames, threads, progress=None):
     return out
 
 
-def _process_seconds(scene, cache_dir, output):
+def _process_seconds(scene, cache_dir, output, write_bytecode=False):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
+    if write_bytecode:     # Python's default, whatever this process was started with
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-m", "renderer.cli.main", "render", str(scene), "-o",
                            str(output)], cwd=ROOT, env=env, capture_output=True, text=True)
@@ -366,7 +368,13 @@ def startup(scene=STARTUP_SCENE, runs=STARTUP_RUNS, progress=None,
     """Wall time of whole ``scanline render`` processes on a 640x480 scene (start to
     image written): first with an empty Numba cache, then ``variant_scene`` (another
     kernel variant: its raster kernel compiles, the shared kernels load), then ``runs``
-    times ``scene`` with the cache filled (the median)."""
+    times ``scene`` with the cache filled (the median).
+
+    The first process writes the bytecode of the modules it imports, as a first run
+    does by Python's default, even where this one runs with PYTHONDONTWRITEBYTECODE:
+    "warm" is then warm for Python too, as in an installed copy (pip writes bytecode)
+    or after `scanline compile`; without it, a checkout compiles the package's sources
+    in every process, some 70 ms of CPU more (docs/benchmarks.md, "Warm start")."""
     result = {"path": display_path(scene), "runs": runs,
               "variant_path": display_path(variant_scene)}
     try:
@@ -374,7 +382,7 @@ def startup(scene=STARTUP_SCENE, runs=STARTUP_RUNS, progress=None,
             cache, image = Path(tmp) / "numba-cache", Path(tmp) / "first.png"
             if progress:
                 progress(f"start-up: {Path(scene).name}, empty cache")
-            result["cold_s"] = _process_seconds(scene, cache, image)
+            result["cold_s"] = _process_seconds(scene, cache, image, write_bytecode=True)
             if progress:
                 progress(f"start-up: {Path(variant_scene).name}, shared kernels cached")
             result["variant_s"] = _process_seconds(variant_scene, cache, image)

@@ -124,8 +124,8 @@ def write_bytecode():
     for an installed wheel but not for an editable install: where bytecode is not
     written as modules are imported (PYTHONDONTWRITEBYTECODE, which many container
     images set), every render would otherwise compile the package's sources again,
-    about 80 ms of a warm start. Returns the number of modules, 0 where the package's
-    folders cannot be written (nothing is said: imports compile as before)."""
+    some 70 ms of CPU of a warm start. Returns the number of modules, 0 where the
+    package's folders cannot be written (nothing is said: imports compile as before)."""
     import compileall
     import importlib.util
 
