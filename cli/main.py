@@ -64,6 +64,18 @@ class _Group(click.Group):
 _whole_process = False
 
 
+def _one_blas_thread():
+    """In a ``scanline render`` process (and the processes it starts: a compiling child,
+    Dask workers), NumPy's BLAS on one thread unless the environment says otherwise:
+    OpenBLAS otherwise starts a thread per core as NumPy is imported, which spin-waits
+    for work there is none of (the renderer's only products are of 4x4 matrices and
+    of a few vectors; its threads are its own, the kernels'). On this 2-core machine
+    that was 100 ms of ``import numpy`` and 170 ms of CPU of a warm render, under load.
+    Set before the first import of NumPy (run() imports none), or it changes nothing."""
+    if _whole_process and "numpy" not in sys.modules:
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
 def _pause_collector():
     """Pause Python's cyclic garbage collector for a ``scanline render`` process's
     start-up and its one image: the imports (Numba's above all) make some 70,000
@@ -168,6 +180,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     and a warning on standard error when nothing was drawn, saying why. Several images
     render in this process (kernels compile once), or on Dask workers with --workers or
     --scheduler; a progress bar shows on a terminal."""
+    _one_blas_thread()
     paused = _pause_collector()   # until rendered or compiling (an error ends the process)
     from renderer import images, scene as scene_mod
 

@@ -1,6 +1,7 @@
 """A warm start: a whole `scanline render` process whose kernels are all in the cache
 imports and readies only what the scene uses (docs/benchmarks.md, "Warm start")."""
 import json
+import os
 import subprocess
 import sys
 
@@ -11,21 +12,20 @@ from renderer import images
 
 SCENE = SCENES / "shading_modes.yaml"     # the scene `scanline bench` times
 
-#: The command line in a process of its own, through run() as `scanline render` runs it;
-#: at its quick exit (os._exit) the probe reports what the process imported, how many
-#: functions Numba compiled (0: all loaded from the cache) and the garbage collector's
-#: state (paused for start-up only, then frozen and collecting again).
+#: The command line in a process of its own, through run() as `scanline render` runs it
+#: (nothing imported before it: it decides what NumPy starts with); at its quick exit
+#: (os._exit) the probe reports what the process imported, the garbage collector's
+#: state (paused for start-up and the render only, then frozen and collecting again)
+#: and the BLAS threads. --stats says how long it compiled.
 PROBE = """
 import gc, json, os, sys
-from numba.core import event
 from renderer.cli.main import run
-recorder = event.install_recorder("numba:compile")
-recorded = recorder.__enter__()
 quick_exit = os._exit
 def report(status):
-    compiled = sum(1 for _, ev in recorded.buffer if ev.is_start)
-    print(json.dumps({"status": status, "compiled": compiled, "modules": sorted(sys.modules),
-                      "collecting": gc.isenabled(), "frozen": gc.get_freeze_count()}))
+    print(json.dumps({"status": status, "modules": sorted(sys.modules),
+                      "collecting": gc.isenabled(), "frozen": gc.get_freeze_count(),
+                      "blas": os.environ.get("OPENBLAS_NUM_THREADS"),
+                      "threads": len(os.listdir("/proc/self/task"))}))
     sys.stdout.flush()
     quick_exit(status)
 os._exit = report
@@ -35,19 +35,29 @@ run(sys.argv[1:])
 
 def _render(tmp_path, name):
     out = tmp_path / name
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     done = subprocess.run([sys.executable, "-c", PROBE, "render", str(SCENE), "-o", str(out),
-                           "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+                           "--stats"], cwd=ROOT, env=env, capture_output=True, text=True,
+                          timeout=600)
     assert done.returncode == 0, done.stderr
-    report = json.loads(done.stdout.strip().splitlines()[-1])
+    *stats, last = done.stdout.strip().splitlines()
+    report = json.loads(last)
     assert report["status"] == 0
+    report["compile ms"] = [float(line.split()[2]) for line in stats
+                            if line.startswith("time compile:")][0]
     return report, images.read_image(out)
 
 
 def test_a_warm_render_imports_only_what_the_scene_uses(tmp_path):
     _render(tmp_path, "first.png")                 # fills the cache if it was not
     report, image = _render(tmp_path, "warm.png")
-    assert report["compiled"] == 0
+    assert report["compile ms"] == 0.0      # every kernel loaded from the cache
     assert report["collecting"] and report["frozen"] > 10000    # start-up's objects
+    # NumPy's BLAS on one thread: no OpenBLAS thread pool spinning beside the render
+    # (the render's own threads have ended by the time it exits).
+    assert report["blas"] == "1"
+    if os.path.isdir("/proc/self/task"):
+        assert report["threads"] == 1, report["threads"]
     modules = set(report["modules"])
     # Loaded from the cache, the kernels need none of Numba's typing and lowering
     # registries (kernel_cache.load_lightly): these modules are imported only by them.
