@@ -60,7 +60,8 @@ class _Group(click.Group):
 
 
 #: True in the ``scanline`` process itself (set by :func:`run`), False where a program
-#: calls ``main`` (the tests' CliRunner): only then does render pause the collector.
+#: calls ``main`` (the tests' CliRunner): only then does render pause the collector and
+#: choose NumPy's BLAS threads, which are the whole process's.
 _whole_process = False
 
 
