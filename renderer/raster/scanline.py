@@ -107,10 +107,12 @@ _MAX_INTERP = 32
 #: the same bits.
 _SPAN_VECTOR_MIN = 16
 #: A span is drawn in chunks of at most this many pixels, each through every span stage
-#: before the next: the chunk's rows of the span table (about 30 rows of float64) stay
-#: in the core's L1 cache between the stages' passes, where a whole 1920-pixel span's
-#: rows (0.5 MB) would stream through L2 in every pass.
-SPAN_CHUNK = 128
+#: before the next: the chunk's rows of the span table (30 to 40 rows of float64, 15 to
+#: 20 kB) stay in the core's L1 cache between the stages' passes, where a whole
+#: 1920-pixel span's rows (0.5 MB) would stream through L2 in every pass. Measured
+#: (perf samples in the kernel, fill_plain, fill_textured, clipping): 32, 64 and 128
+#: within the noise of each other, all faster than whole spans; 64 the best of them.
+SPAN_CHUNK = 64
 
 # Triangle kinds: what a triangle's material interpolates.
 KIND_CONST = 0   # one colour per triangle (unlit, flat)
