@@ -323,6 +323,19 @@ def _terminated(signum, _frame):
     raise SystemExit(128 + signum)
 
 
+def _llvm_opt_level():
+    """Numba's LLVM at -O1 in the ``scanline`` process and the processes it starts (the
+    compiling child, ``scanline compile``'s, Dask workers), unless NUMBA_OPT says
+    otherwise: the kernels compile in about three quarters of the time they take at
+    Numba's default -O3, and run as fast (the loop and SLP vectorisers run at both) to
+    the same bits (every example scene's image compared at both levels; docs/benchmarks.md,
+    "LLVM at -O1"). Numba reads it once, at its import: set before (run() imports none of
+    Numba), or it changes nothing. A program that imports ``renderer`` keeps Numba's
+    default unless it sets NUMBA_OPT itself."""
+    if "numba" not in sys.modules:
+        os.environ.setdefault("NUMBA_OPT", "1")
+
+
 def run(argv=None):
     """The ``scanline`` console script: the click group, then a quick exit.
 
@@ -334,6 +347,7 @@ def run(argv=None):
     """
     global _whole_process
     _whole_process = True
+    _llvm_opt_level()
     signal.signal(signal.SIGTERM, _terminated)
     try:
         main.main(args=argv, prog_name="scanline")

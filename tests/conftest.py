@@ -23,10 +23,16 @@ A whole run in parallel (the README's `python -m pytest -q`: pytest-xdist's work
 scene's kernels compile once, on every core, instead of once in each worker that meets
 them first. A run of chosen tests skips it.
 """
+import os
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+# Numba's LLVM at -O1, as the ``scanline`` command runs it (cli/main.py, _llvm_opt_level):
+# the kernels compile faster to the same bits. Set before anything imports Numba; the
+# command lines the tests start inherit it.
+os.environ.setdefault("NUMBA_OPT", "1")
 
 import numpy as np
 import pytest

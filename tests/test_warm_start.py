@@ -94,3 +94,20 @@ print(uses_the_registries(7))
                           text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "7"
+
+
+def _numba_opt(environment):
+    """numba.config.OPT in a process that sets up as the ``scanline`` command does."""
+    code = ("from renderer.cli import main\n"
+            "main._llvm_opt_level()\n"
+            "import numba\n"
+            "print(int(numba.config.OPT))\n")
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=environment,
+                          capture_output=True, text=True, check=True)
+    return int(done.stdout.strip())
+
+
+def test_the_command_compiles_at_llvm_o1_unless_told_otherwise():
+    environment = {k: v for k, v in os.environ.items() if k != "NUMBA_OPT"}
+    assert _numba_opt(environment) == 1
+    assert _numba_opt({**environment, "NUMBA_OPT": "3"}) == 3
