@@ -3,6 +3,7 @@
 Every error caused by input is one line on standard error naming the file and the key
 or line, with exit status 2; ``diff`` exits 1 when images differ beyond the limits.
 """
+import gc
 import os
 import signal
 import sys
@@ -56,6 +57,46 @@ class _Group(click.Group):
         except (click.Abort, KeyboardInterrupt):
             click.echo("interrupted", err=True)
             sys.exit(130)
+
+
+#: True in the ``scanline`` process itself (set by :func:`run`), False where a program
+#: calls ``main`` (the tests' CliRunner): only then does render pause the collector and
+#: choose NumPy's BLAS threads, which are the whole process's.
+_whole_process = False
+
+
+def _one_blas_thread():
+    """In a ``scanline render`` process (and the processes it starts: a compiling child,
+    Dask workers), NumPy's BLAS on one thread unless the environment says otherwise:
+    OpenBLAS otherwise starts a thread per core as NumPy is imported, which spin-waits
+    for work there is none of (the renderer's only products are of 4x4 matrices and
+    of a few vectors; its threads are its own, the kernels'). On this 2-core machine
+    that was 100 ms of ``import numpy`` and 170 ms of CPU of a warm render, under load.
+    Set before the first import of NumPy (run() imports none), or it changes nothing."""
+    if _whole_process and "numpy" not in sys.modules:
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
+def _pause_collector():
+    """Pause Python's cyclic garbage collector for a ``scanline render`` process's
+    start-up and its one image: the imports (Numba's above all) make some 70,000
+    long-lived container objects, which the collector would traverse again and again
+    (over 200 collections, 40 ms or more of a warm half-second process) to free almost
+    nothing, and a render whose kernels load from the cache makes little garbage.
+    :func:`_resume_collector` freezes what was made so far (never traversed again) and
+    collects as usual from there: before a batch of images, as soon as a kernel
+    compiles (which makes garbage by the megabyte), and after the image is rendered.
+    Returns whether it paused."""
+    if not _whole_process or not gc.isenabled():
+        return False
+    gc.disable()
+    return True
+
+
+def _resume_collector(paused):
+    if paused and not gc.isenabled():
+        gc.freeze()
+        gc.enable()
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
@@ -140,13 +181,17 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     and a warning on standard error when nothing was drawn, saying why. Several images
     render in this process (kernels compile once), or on Dask workers with --workers or
     --scheduler; a progress bar shows on a terminal."""
+    _one_blas_thread()
+    paused = _pause_collector()   # until rendered or compiling (an error ends the process)
     from renderer import images, scene as scene_mod
-
-    from . import batch
 
     start = time.perf_counter()
     aov = _parse_aovs(aovs, depth_scale)
-    frames = batch.parse_frames(frame_range)
+    frames = None
+    if frame_range is not None:    # cli/batch.py is for many images; one does without
+        from .batch import parse_frames
+
+        frames = parse_frames(frame_range)
     overrides = _overrides(width, height, samples, sets)
     loaded = [(Path(path).stem, scene_mod.load_scene(path, overrides)) for path in scenes]
     many = (len(loaded) > 1 or workers or scheduler or frames is not None or resume
@@ -157,6 +202,9 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     if many:
         if stats:
             raise click.UsageError("--stats reports one image; render one scene for it")
+        _resume_collector(paused)
+        from . import batch
+
         sys.exit(batch.run(loaded, output, frames, workers, scheduler, threads, resume,
                            quiet, aov, depth_scale))
     (_, loaded), = loaded
@@ -182,8 +230,13 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
     # With an empty kernel cache: the raster kernel compiles in a second process while
     # this one compiles the geometry stage. Either compiling is said on stderr, once.
     child = precompile.start(variant)
-    watch = CompileWatch(on_first=None if quiet else
-                         lambda: say_compiling(estimate(variant, child)))
+
+    def first_compile():
+        _resume_collector(paused)     # compiling makes garbage: collect it as always
+        if not quiet:
+            say_compiling(estimate(variant, child))
+
+    watch = CompileWatch(on_first=first_compile)
     if child:
         watch.announce()
     loaded_at = time.perf_counter()
@@ -196,6 +249,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
         else:
             image = pipeline.render(loaded, threads=threads, stats=record)
     rendered_at = time.perf_counter()
+    _resume_collector(paused)
     for begin, end in precompile.waits:
         watch.waited(begin, end)
     record.seconds = split_stages(record.seconds, loaded_at, watch.intervals)
@@ -269,6 +323,19 @@ def _terminated(signum, _frame):
     raise SystemExit(128 + signum)
 
 
+def _llvm_opt_level():
+    """Numba's LLVM at -O1 in the ``scanline`` process and the processes it starts (the
+    compiling child, ``scanline compile``'s, Dask workers), unless NUMBA_OPT says
+    otherwise: the kernels compile in about three quarters of the time they take at
+    Numba's default -O3, and run as fast (the loop and SLP vectorisers run at both) to
+    the same bits (every example scene's image compared at both levels; docs/benchmarks.md,
+    "LLVM at -O1"). Numba reads it once, at its import: set before (run() imports none of
+    Numba), or it changes nothing. A program that imports ``renderer`` keeps Numba's
+    default unless it sets NUMBA_OPT itself."""
+    if "numba" not in sys.modules:
+        os.environ.setdefault("NUMBA_OPT", "1")
+
+
 def run(argv=None):
     """The ``scanline`` console script: the click group, then a quick exit.
 
@@ -278,6 +345,9 @@ def run(argv=None):
     the command's status instead. Errors that are not exits (a bug's traceback) take the
     normal way out.
     """
+    global _whole_process
+    _whole_process = True
+    _llvm_opt_level()
     signal.signal(signal.SIGTERM, _terminated)
     try:
         main.main(args=argv, prog_name="scanline")

@@ -5,7 +5,7 @@ Numba keys a cached function on its own file's time stamp only: a kernel in
 after ``shading.py`` changes (an upgrade, an edit), and renders with stale code. So the
 package records a digest of the sources its kernels are compiled from beside the cache,
 and when the digest no longer matches, it drops the package's cached kernels once; they
-compile again on first use. The check costs a couple of milliseconds per process.
+compile again on first use. The check costs under a millisecond per process.
 
 The digest covers exactly those sources (:func:`kernel_sources`): every module of the
 package that imports Numba, and every module of the package those import, followed
@@ -16,6 +16,9 @@ kernels of its own (the ray-cast shadow reference, diagnostics/accuracy/shadowin
 no root of the digest either: its kernels depend on its own file, which Numba's time
 stamp covers, and on core modules, which the digest covers (a change there drops every
 cached kernel of the package, the diagnostics' included).
+
+Reading a cached kernel is made lighter too (:func:`load_lightly`): Numba readies its
+whole compiler before it reads one, which a kernel loaded from the cache never uses.
 """
 import hashlib
 import os
@@ -109,12 +112,19 @@ def _cache_dirs():
     user = os.environ.get("NUMBA_CACHE_DIR")
     if user:
         root = Path(user)
-        return [root / _numba_subpath(folder) for folder in sources], root / MARKER
+        return [root / _numba_subpath(folder) for folder in sources], _marker()
     home = Path(os.path.expanduser("~"))
     wide = Path(os.environ.get("XDG_CACHE_HOME") or home / ".cache") / "numba"
     dirs = [folder / "__pycache__" for folder in sources]
     dirs += [wide / _numba_subpath(folder) for folder in sources]
-    return dirs, PACKAGE / "__pycache__" / MARKER
+    return dirs, _marker()
+
+
+def _marker():
+    """The marker file's path (see :func:`_cache_dirs`), found without listing the
+    sources."""
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    return Path(user) / MARKER if user else PACKAGE / "__pycache__" / MARKER
 
 
 def _drop(dirs):
@@ -195,7 +205,7 @@ def check():
     agree with it, the sources are not read again."""
     _no_writable_cache()
     try:
-        dirs, marker = _cache_dirs()
+        marker = _marker()
         stamp_file = marker.with_name(STAMP)
         stamp = source_stamp()
         try:
@@ -206,7 +216,7 @@ def check():
             pass
         digest = source_digest()
         if not (marker.exists() and marker.read_text() == digest):
-            _drop(dirs)
+            _drop(_cache_dirs()[0])
             marker.parent.mkdir(parents=True, exist_ok=True)
             marker.write_text(digest)
         stamp_file.write_text(f"{stamp} {digest}\n")
@@ -225,10 +235,57 @@ def _from_cache_loading(exc):
     return False
 
 
+def _ours(function):
+    """Whether ``function`` (a kernel's Python function) belongs to this package."""
+    module = getattr(function, "__module__", None) or ""
+    return module == __package__ or module.startswith(__package__ + ".")
+
+
+def load_lightly():
+    """Have Numba load this package's cached kernels without readying its compiler.
+
+    Before it reads a cached function, Numba's ``Cache.load_overload`` refreshes the
+    target context: it imports every typing and lowering module it has (strings, typed
+    containers, random generators, polynomials, ...) and installs their registries,
+    about 85 ms of a warm ``scanline render`` (half a second in all), of which a kernel
+    read from the cache uses nothing: its machine code is compiled and linked already.
+    What reading one needs is the code generator (made with the context) and Numba's
+    runtime (NRT: the kernels allocate arrays), which is what this loader readies. A
+    cache miss compiles exactly as before, since Numba's compiler refreshes both
+    contexts itself when it starts (``CompilerBase``). Functions of other packages keep
+    Numba's own loader; a Numba without the methods used here keeps it too.
+
+    Installed once per process, by :func:`recovering` (every render goes through it).
+    """
+    from numba.core import caching
+
+    cache = caching.Cache
+    if getattr(cache.load_overload, "scanline_light", False):
+        return
+    if not all(hasattr(cache, name) for name in
+               ("_guard_against_spurious_io_errors", "_load_overload")):
+        return
+    from numba.core.runtime import rtsys
+
+    numba_load = cache.load_overload
+
+    def load_overload(self, sig, target_context):
+        if not _ours(getattr(self, "_py_func", None)):
+            return numba_load(self, sig, target_context)
+        rtsys.initialize(target_context)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    load_overload.scanline_light = True
+    cache.load_overload = load_overload
+
+
 def recovering(call):
     """``call()``, but if reading a cached kernel fails (a corrupt or truncated file:
     an UnpicklingError, an EOFError, ...), drop this package's cached kernels, say so in
-    one line on stderr, and call again: the kernels compile anew."""
+    one line on stderr, and call again: the kernels compile anew. Cached kernels are
+    read with :func:`load_lightly`'s loader."""
+    load_lightly()
     try:
         return call()
     except Exception as exc:       # noqa: BLE001 - only Numba's cache reading is handled
