@@ -218,7 +218,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
         if paths.count(key) > 1:
             raise click.BadParameter(f"{name}={path}: {path} is written twice",
                                      param_hint="--aov")
-    from renderer import pipeline, precompile, variants
+    from renderer import pipeline, precompile, threadpool, variants
 
     variant = variants.variant_for(loaded)
     # render.samples is per axis: s x s samples a pixel.
@@ -249,6 +249,9 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
         else:
             image = pipeline.render(loaded, threads=threads, stats=record)
     rendered_at = time.perf_counter()
+    # One image, then the process ends: the render threads kept for a next render
+    # (renderer/threadpool.py) end now, not idle beside the writing and the exit.
+    threadpool.shutdown()
     _resume_collector(paused)
     for begin, end in precompile.waits:
         watch.waited(begin, end)
