@@ -133,3 +133,20 @@ def test_fill_ladder_adds_one_stage_a_rung():
     assert filters[:6] == [None] * 6
     assert [t.filter for t in filters[6:]] == ["nearest", "bilinear", "trilinear"]
     assert fill.bytes_per_pixel(False) == 39 and fill.bytes_per_pixel(True) == 63
+
+
+def test_the_frame_harness_times_each_stage_of_both_sides(tiny, capsys):
+    """benchmarks/frame.py against itself: every frame's stages recorded on each side."""
+    import sys
+
+    from renderer.benchmarks import frame
+
+    found = frame.main([str(tiny), "--rounds", "2", "--frames", "3", "--against",
+                        sys.executable])
+    for side in ("this", "against"):
+        stages = found[side][str(tiny.resolve())]
+        assert {"total", "geometry", "setup", "raster and shade", "output"} <= set(stages)
+        assert all(len(v) == 2 * 3 for v in stages.values())
+        assert all(0.0 <= s < stages["total"][k] for name, v in stages.items()
+                   if name != "total" for k, s in enumerate(v))
+    assert "this / against" in capsys.readouterr().out
