@@ -72,9 +72,12 @@ def test_renders_reuse_the_threads_and_shutdown_ends_them():
     for _ in range(5):
         pipeline.render(scene(), threads=2)
     now = {t for t in threading.enumerate() if t.name.startswith("scanline-render")}
-    assert now == workers and len(workers) >= 1
+    # The workers start as needed (ThreadPoolExecutor's way: a second one only when the
+    # first is busy at a submission, which depends on timing), and are kept: the first
+    # render's are still there, and there are never more than the two threads asked for.
+    assert len(workers) >= 1 and workers <= now and len(now) <= 2
     threadpool.shutdown()
-    assert not any(t.is_alive() for t in workers)
+    assert not any(t.is_alive() for t in now)
     pipeline.render(scene(), threads=2)       # a new pool after a shutdown
 
 

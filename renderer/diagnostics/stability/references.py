@@ -253,13 +253,24 @@ def _pixels(mask, limit=4):
 _CAPTURE_LOCK = threading.Lock()
 
 
-class _Recorder:
-    """Stands in for a module of the pipeline's (``bands``, ``resolve``): records the
-    arguments of one function, then calls the real one. Arrays are recorded as copies:
-    the pipeline's scratch arrays live in a workspace that the next render reuses."""
+def _copies(*args):
+    """A call's arguments, arrays as copies: the pipeline's scratch arrays live in a
+    workspace that the next render reuses."""
+    return tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
 
-    def __init__(self, module, name, record):
-        self._module, self._name, self._record = module, name, record
+
+def _resolved_rows(colour, s, image, j0, j1):
+    """What a call resolve_rows(colour, s, image, j0, j1) read: the first sample row,
+    a copy of the sample rows of pixel rows [j0, j1), and the buffer's shape."""
+    return j0 * s, colour[j0 * s:j1 * s].copy(), colour.shape
+
+
+class _Recorder:
+    """Stands in for a module of the pipeline's (``bands``, ``resolve``): records each
+    call of one function (``keep`` of its arguments), then calls the real one."""
+
+    def __init__(self, module, name, record, keep=_copies):
+        self._module, self._name, self._record, self._keep = module, name, record, keep
 
     def __getattr__(self, attr):
         real = getattr(self._module, attr)
@@ -267,8 +278,7 @@ class _Recorder:
             return real
 
         def recorded(*args):
-            self._record.append(tuple(a.copy() if isinstance(a, np.ndarray) else a
-                                      for a in args))
+            self._record.append(self._keep(*args))
             return real(*args)
 
         return recorded
@@ -280,22 +290,30 @@ def capture(scene, sample_dtype=pipeline.SAMPLE_DTYPE):
     (before resolve, where NaN would turn into 0), ``screen`` (N, 4) window-space
     vertices and ``tris`` (T, 3) the triangles that reach the rasteriser, ``counts``
     the render's statistics. The pipeline's ``bands`` and ``resolve`` names are wrapped
-    for the call (under a lock) and restored."""
+    for the call (under a lock) and restored. The sample buffer is put together from the
+    rows each call of resolve_rows read (the pipeline resolves band by band, right after
+    each band is drawn, where the samples divide a band's rows)."""
     binned, resolved = [], []
     stats = pipeline.RenderStats()
     with _CAPTURE_LOCK:
         saved = pipeline.bands, pipeline.resolve
         pipeline.bands = _Recorder(bands, "bin_triangles", binned)
-        pipeline.resolve = _Recorder(resolve, "resolve_rows", resolved)
+        pipeline.resolve = _Recorder(resolve, "resolve_rows", resolved, _resolved_rows)
         try:
             image = pipeline.render(scene, threads=1, stats=stats, sample_dtype=sample_dtype)
         finally:
             pipeline.bands, pipeline.resolve = saved
-    if len(binned) != 1 or len(resolved) != 1:
+    if len(binned) != 1 or not resolved:
         raise AssertionError("stability.capture: pipeline.render no longer calls "
-                             "bands.bin_triangles and resolve.resolve_rows once each")
+                             "bands.bin_triangles once and resolve.resolve_rows")
     screen, tris = binned[0][0], binned[0][1]
-    colour = resolved[0][0]
+    colour = np.full(resolved[0][2], np.nan, resolved[0][1].dtype)
+    covered = np.zeros(colour.shape[0], bool)
+    for first, rows, _ in resolved:
+        colour[first:first + rows.shape[0]] = rows
+        covered[first:first + rows.shape[0]] = True
+    if not covered.all():
+        raise AssertionError("stability.capture: resolve_rows did not read every sample row")
     return types.SimpleNamespace(image=image, colour=colour, screen=screen, tris=tris,
                                  counts=stats.counts, width=colour.shape[1],
                                  height=colour.shape[0])
