@@ -865,8 +865,11 @@ def raster_kernel(variant):
                     dy0 = yc - ay
                     for r in range(hi):
                         cur[r] = fa[r] + dfdy[r] * dy0
-                    for c_first in range(i_first, i_end, SPAN_CHUNK):
+                    c_next = i_first
+                    while c_next < i_end:   # (a while: no trip count for a span of one)
+                        c_first = c_next
                         n = min(SPAN_CHUNK, i_end - c_first)
+                        c_next = c_first + n
                         fragments += n
                         long_span = n >= _SPAN_VECTOR_MIN
                         d0 = j * width + c_first
