@@ -33,18 +33,23 @@ class Workspace:
         self._buffers = {}
 
     def empty(self, name, shape, dtype=np.float64):
+        return self._kept(name, shape, dtype, np.empty)
+
+    def _kept(self, key, shape, dtype, make):
+        """The kept buffer ``key`` (made by ``make``, np.empty or np.zeros, when missing
+        or too small) viewed as ``shape`` of ``dtype``."""
         dtype = np.dtype(dtype)
         # Plain integer arithmetic: a render asks for twenty of these, and numpy's
         # helpers on a shape tuple cost microseconds each.
         shape = ((int(shape),) if not isinstance(shape, tuple)
                  else tuple(int(n) for n in shape))
         size = math.prod(shape) * dtype.itemsize
-        buf = self._buffers.get(name)
+        buf = self._buffers.get(key)
         if buf is None or buf.shape[0] < size:
             # Some headroom, so that a count that grows a little (more triangles in view
             # next frame) does not reallocate every time.
-            buf = np.empty(size + size // 8 + 64, np.uint8)
-            self._buffers[name] = buf
+            buf = make(size + size // 8 + 64, np.uint8)
+            self._buffers[key] = buf
         return buf[:size].view(dtype).reshape(shape)
 
     def iota(self, n):
@@ -60,16 +65,7 @@ class Workspace:
         """Zeros of ``shape``, kept like the buffers; the caller never writes them (an
         array that a pass takes but, in this scene's variant, never reads: tangents
         without normal maps, object positions without patterns)."""
-        key = ("zeros", name)
-        dtype = np.dtype(dtype)
-        shape = ((int(shape),) if not isinstance(shape, tuple)
-                 else tuple(int(n) for n in shape))
-        size = math.prod(shape) * dtype.itemsize
-        buf = self._buffers.get(key)
-        if buf is None or buf.shape[0] < size:
-            buf = np.zeros(size + size // 8 + 64, np.uint8)
-            self._buffers[key] = buf
-        return buf[:size].view(dtype).reshape(shape)
+        return self._kept(("zeros", name), shape, dtype, np.zeros)
 
     @property
     def nbytes(self):

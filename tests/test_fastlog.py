@@ -113,6 +113,18 @@ def _texels_by_span(span, n, trilinear, texels, levels, textures, scales, t, out
             out[c, k] = span[8 + c, k]
 
 
+def _by_spans_of(length, span, trilinear, arrays):
+    """sample_span over the columns of ``span`` in spans of ``length`` pixels."""
+    n = span.shape[1]
+    got = np.zeros((3, n))
+    for first in range(0, n, length):
+        part = np.ascontiguousarray(span[:, first:first + length])
+        out = np.zeros((3, part.shape[1]))
+        _texels_by_span(part, part.shape[1], trilinear, *arrays, out)
+        got[:, first:first + length] = out
+    return got
+
+
 @pytest.mark.parametrize("shape", [(64, 64), (256, 32), (1, 8), (2, 1)])
 @pytest.mark.parametrize("wrap", ["repeat", "clamp", "mirror"])
 @pytest.mark.parametrize("filter", ["nearest", "bilinear", "trilinear"])
@@ -137,12 +149,7 @@ def test_sample_span_gives_sample_bits(shape, wrap, filter):
     trilinear = filter == "trilinear"
     # Spans of 128 pixels as the kernel draws them: most without a far-out coordinate,
     # then spans with one (NaN, inf, 2**52 and beyond: redone pixel by pixel).
-    got = np.zeros((3, n))
-    for first in range(0, n, 128):
-        part = np.ascontiguousarray(span[:, first:first + 128])
-        out = np.zeros((3, part.shape[1]))
-        _texels_by_span(part, part.shape[1], trilinear, *arrays, out)
-        got[:, first:first + 128] = out
+    got = _by_spans_of(128, span, trilinear, arrays)
     assert np.array_equal(want.view(np.int64), got.view(np.int64))
     # Spans whose pixels share one level (the derivatives alike across each span, as
     # along a row of a ground plane), which sample_span does in passes, level by level.
@@ -151,11 +158,7 @@ def test_sample_span_gives_sample_bits(shape, wrap, filter):
         same[2:6, first:first + 128] = span[2:6, first:first + 1]
     want = np.zeros((3, n))
     _by_pixel(same, n, *arrays, want)
-    for first in range(0, n, 128):
-        part = np.ascontiguousarray(same[:, first:first + 128])
-        out = np.zeros((3, part.shape[1]))
-        _texels_by_span(part, part.shape[1], trilinear, *arrays, out)
-        got[:, first:first + 128] = out
+    got = _by_spans_of(128, same, trilinear, arrays)
     assert np.array_equal(want.view(np.int64), got.view(np.int64))
     for far in (math.nan, math.inf, -math.inf, 2.0 ** 52, -3.0 * 2.0 ** 53, 1e300):
         part = span[:, :128].copy()

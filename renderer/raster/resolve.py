@@ -84,7 +84,7 @@ def resolve_rows(colour, s, out, j0, j1):
     for j in range(j0, j1):
         o = np.uint64(j * w * 3)
         for i in range(w):
-            r, g, b = _clamped_sums(flat_in, _block(j, i, s, row), row, s)
+            r, g, b = _sample_sums(flat_in, _block(j, i, s, row), row, s, True)
             flat_out[o] = np.uint8(np.floor(255.0 * (r * scale) + 0.5))
             flat_out[o + np.uint64(1)] = np.uint8(np.floor(255.0 * (g * scale) + 0.5))
             flat_out[o + np.uint64(2)] = np.uint8(np.floor(255.0 * (b * scale) + 0.5))
@@ -98,12 +98,14 @@ def _block(j, i, s, row):
 
 
 @njit(cache=True, forceinline=True)
-def _clamped_sums(flat_in, k, row, s):
-    """The sums (R, G, B) of the s x s samples from flat index ``k`` on, each clamped to
-    [0, 1] (NaN as 0), added row by row and along each row (each channel's sum in the
-    order of the rule's, so the bits do not depend on how the loops are written). The
-    three channels at once, unsigned indices, the clamps as selects: no branch per
-    sample (four times faster than a channel at a time with branches)."""
+def _sample_sums(flat_in, k, row, s, clamp):
+    """The sums (R, G, B) of the s x s samples from flat index ``k`` on, added row by row
+    and along each row (each channel's sum in the order of the rule's, so the bits do not
+    depend on how the loops are written): with ``clamp`` each sample clamped to [0, 1]
+    (NaN as 0), without it NaN and negative samples as 0 and no upper clamp. The three
+    channels at once, unsigned indices, the clamps as selects: no branch per sample (four
+    times faster than a channel at a time with branches). ``clamp`` is a constant where
+    it is called, so the other rule is compiled away."""
     r = g = b = 0.0
     for dj in range(s):
         q = k + np.uint64(dj) * row
@@ -111,26 +113,14 @@ def _clamped_sums(flat_in, k, row, s):
             v0 = np.float64(flat_in[q])
             v1 = np.float64(flat_in[q + np.uint64(1)])
             v2 = np.float64(flat_in[q + np.uint64(2)])
-            r += min(max(v0, 0.0), 1.0) if v0 == v0 else 0.0
-            g += min(max(v1, 0.0), 1.0) if v1 == v1 else 0.0
-            b += min(max(v2, 0.0), 1.0) if v2 == v2 else 0.0
-            q += np.uint64(3)
-    return r, g, b
-
-
-@njit(cache=True, forceinline=True)
-def _positive_sums(flat_in, k, row, s):
-    """As _clamped_sums with NaN and negative samples as 0 and no upper clamp."""
-    r = g = b = 0.0
-    for dj in range(s):
-        q = k + np.uint64(dj) * row
-        for di in range(s):
-            v0 = np.float64(flat_in[q])
-            v1 = np.float64(flat_in[q + np.uint64(1)])
-            v2 = np.float64(flat_in[q + np.uint64(2)])
-            r += v0 if v0 > 0.0 else 0.0          # NaN -> 0 too
-            g += v1 if v1 > 0.0 else 0.0
-            b += v2 if v2 > 0.0 else 0.0
+            if clamp:
+                r += min(max(v0, 0.0), 1.0) if v0 == v0 else 0.0
+                g += min(max(v1, 0.0), 1.0) if v1 == v1 else 0.0
+                b += min(max(v2, 0.0), 1.0) if v2 == v2 else 0.0
+            else:
+                r += v0 if v0 > 0.0 else 0.0          # NaN -> 0 too
+                g += v1 if v1 > 0.0 else 0.0
+                b += v2 if v2 > 0.0 else 0.0
             q += np.uint64(3)
     return r, g, b
 
@@ -153,7 +143,7 @@ def linear_rows(colour, s, out, j0, j1):
     n = s * s
     for j in range(j0, j1):
         for i in range(out.shape[1]):
-            r, g, b = _positive_sums(flat_in, _block(j, i, s, row), row, s)
+            r, g, b = _sample_sums(flat_in, _block(j, i, s, row), row, s, False)
             out[j, i, 0] = r / n
             out[j, i, 1] = g / n
             out[j, i, 2] = b / n
@@ -241,7 +231,7 @@ def mapped_kernel(srgb, reinhard):
         for j in range(j0, j1):
             o = np.uint64(j * w * 3)
             for i in range(w):
-                r, g, b = _positive_sums(flat_in, _block(j, i, s, row), row, s)
+                r, g, b = _sample_sums(flat_in, _block(j, i, s, row), row, s, False)
                 flat_out[o] = _to_byte((r / n) * scale, SRGB, REINHARD)
                 flat_out[o + np.uint64(1)] = _to_byte((g / n) * scale, SRGB, REINHARD)
                 flat_out[o + np.uint64(2)] = _to_byte((b / n) * scale, SRGB, REINHARD)
