@@ -16,8 +16,9 @@ bottom as the stages of the pipeline, each a small function of its own here:
 4. **depth test** (:func:`depth_test`);
 5. **lighting** (:func:`triangle_light`, :func:`vertex_light`, shading.light_span a
    span at a time and :func:`span_light`, or shading.light_terms a pixel at a time);
-6. **texel fetch** (textures.lod_span a span at a time, textures.sample_level,
-   textures.sample, procedural.evaluate_at), and the colour written.
+6. **texel fetch** (textures.lod_span and textures.sample_span a span at a time,
+   textures.sample_level, textures.sample, procedural.evaluate_at), and the colour
+   written.
 
 Pixel centres sit at (i + 0.5, j + 0.5). The fill rule is the top-left rule: a scanline
 j is covered when y_top <= j + 0.5 < y_bottom, a pixel when x_L <= i + 0.5 < x_R. The
@@ -41,7 +42,8 @@ the scratch rows of a span (x - x_a, w, the derivatives, the view vector, ...) f
 named there too.
 
 One span path: each span stage computes one value of one pixel, with no branch and no
-loop. A long span runs each stage over the whole span, a pass per stage
+loop. A span is drawn in chunks of at most SPAN_CHUNK pixels (their rows of the span
+table stay in L1); a long chunk runs each stage over the whole chunk, a pass per stage
 (:func:`interpolate_span`), which LLVM vectorises; a short one (where a pass per stage
 costs more than it saves) runs the same stages a pixel at a time and skips the pixels
 that fail the depth test. Both give the same bits.
