@@ -82,6 +82,12 @@ RESOLUTION_SCENE = EXAMPLES / "heavy.yaml"
 # The many_small torus (1920x1080) with (segments, rings): 2 * segments * rings triangles.
 TRIANGLE_STEPS = ((32, 16), (100, 50), (316, 158), (1000, 500), (2000, 1000))
 TRIANGLE_SCENE = HERE / "many_small.yaml"
+#: --full: every example scene again at this size, beside llvmpipe (the fill-rate target
+#: is set at 1920x1080; most example scenes are drawn at 640x480).
+EXAMPLE_SIZE = (1920, 1080)
+#: A ratio counts toward the example scenes' target only where llvmpipe draws the same
+#: image, its PSNR against ours at least this (the GL reference draws no shadows, for one).
+SAME_IMAGE_PSNR_DB = 30.0
 
 #: Targets printed beside the figures (never asserted): key -> (text, test).
 TARGETS = {
@@ -92,6 +98,8 @@ TARGETS = {
     "startup_variant": ("first image of a new variant, shared kernels cached, under 4 s",
                         lambda x: x < 4.0),
     "startup_cold": ("640x480 process, empty cache, under 8 s", lambda x: x < 8.0),
+    "examples_vs_gl": ("example scenes at 1920x1080 at most 1.0x llvmpipe (the worst)",
+                       lambda x: x <= 1.0),
     "heavy_memory": ("heavy scene peak memory under 500 MB", lambda x: x < 500.0),
     "huge_memory": ("7680x4320 render peak memory under 3 GB", lambda x: x < 3000.0),
 }
@@ -408,6 +416,40 @@ def huge(threads, progress=None):
     return result
 
 
+def examples_at(size=EXAMPLE_SIZE, frames=DEFAULT_FRAMES, threads=None, gl=True,
+                progress=None, scenes=None):
+    """Every example scene (or the (name, path) ``scenes``) drawn at ``size`` instead of
+    its own, each in its own process beside llvmpipe, as run_scenes measures them."""
+    width, height = size
+    chosen = scenes or [(path.stem, path) for path in sorted(EXAMPLES.glob("*.yaml"))]
+    sets = (f"image.width={width}", f"image.height={height}")
+    out = []
+    for index, (name, path) in enumerate(chosen, 1):
+        if progress:
+            progress(f"example scenes at {width}x{height}: [{index}/{len(chosen)}] {name}")
+        result = run_worker(path, frames, threads, overrides=sets, gl=gl)
+        result["name"] = name
+        out.append(result)
+    return out
+
+
+def same_image(result):
+    """Whether llvmpipe drew ``result``'s scene as we did (identical, or a PSNR of at
+    least SAME_IMAGE_PSNR_DB), so that the ratio of the times compares the same work."""
+    gl = result.get("gl") or {}
+    if result.get("status") != "ok" or not gl.get("median_s"):
+        return False
+    return bool(gl.get("identical")) or (gl.get("psnr") or 0.0) >= SAME_IMAGE_PSNR_DB
+
+
+def worst_ratio(results):
+    """(ours / GL, name) of the slowest of ``results`` against llvmpipe, counting only
+    those GL drew the same (:func:`same_image`); (None, None) where there is none."""
+    ratios = [(r["median_s"] / r["gl"]["median_s"], r.get("name")) for r in results
+              if same_image(r)]
+    return max(ratios) if ratios else (None, None)
+
+
 def fit_exponent(sizes, seconds):
     """The least-squares slope of log(seconds) against log(size): time ~ size^slope."""
     points = [(math.log(s), math.log(t)) for s, t in zip(sizes, seconds) if s > 0 and t > 0]
@@ -452,8 +494,9 @@ def _exponent(rows):
     return fit_exponent([r["size"] for r in ok], [r["median_s"] for r in ok])
 
 
-def targets(results, startup_result=None, huge_result=None):
-    """Each target: {key, text, value, unit, met} (value None where not measured)."""
+def targets(results, startup_result=None, huge_result=None, examples=None):
+    """Each target: {key, text, value, unit, met} (value None where not measured);
+    ``examples``: the rows of :func:`examples_at` (the worst one's name is ``scene``)."""
     by_name = {r.get("name"): r for r in results if r.get("status") == "ok"}
 
     def ratio(name):
@@ -470,6 +513,7 @@ def targets(results, startup_result=None, huge_result=None):
         "startup_cold": ((startup_result or {}).get("cold_s"), "s"),
         "heavy_memory": ((by_name["heavy"]["peak_rss_mb"] if "heavy" in by_name else None),
                          "MB"),
+        "examples_vs_gl": (worst_ratio(examples or [])[0], "x"),
         "huge_memory": (((huge_result or {}).get("peak_rss_mb")
                          if (huge_result or {}).get("status") == "ok" else None), "MB"),
     }
@@ -478,6 +522,8 @@ def targets(results, startup_result=None, huge_result=None):
         value, unit = values[key]
         out.append({"key": key, "text": text, "value": value, "unit": unit,
                     "met": None if value is None else bool(test(value))})
+        if key == "examples_vs_gl" and value is not None:
+            out[-1]["scene"] = worst_ratio(examples)[1]
     return out
 
 

@@ -133,8 +133,32 @@ def target_lines(targets):
             else:
                 shown = f"{value:.2f} s"
             verdict = "met" if t["met"] else "missed"
+            if t.get("scene"):
+                verdict += f" ({t['scene']})"
         out.append(f"  {t['text']:<{width}}  {shown:>18}  {verdict}")
     return out
+
+
+def example_lines(rows, size, same_image):
+    """The example scenes at ``size`` beside llvmpipe; a row GL draws differently is
+    marked, and left out of the target."""
+    heads = ["scene", "size", "triangles", "ms", "ns/px", "GL ms", "GL ns/px", "ours/GL",
+             "PSNR"]
+    table = []
+    for r in rows:
+        if r["status"] != "ok":
+            table.append(([r["name"]], f"{r['status']}: {r.get('reason')}"))
+            continue
+        cells = [r["name"], _size(r), f"{r['triangles']:,}", f"{1000 * r['median_s']:.1f}",
+                 _ns_per_pixel(r["median_s"], r), *_gl_cells(r)]
+        gl = r.get("gl") or {}
+        if gl.get("median_s") and not same_image(r):
+            table.append((cells, "GL draws it differently: not in the target"))
+        else:
+            table.append(cells)
+    return ([f"example scenes at {size[0]}x{size[1]} (image.width and image.height set; "
+             "their own sizes are in the table above):"]
+            + ["  " + line for line in _table(heads, table)])
 
 
 def kernel_lines(rows):
@@ -209,8 +233,9 @@ def scaling_lines(name, part):
 @click.option("--no-gl", is_flag=True, help="Do not run the OpenGL (llvmpipe) reference.")
 @click.option("--quick", is_flag=True, help="Only the example scenes (scenes/*.yaml), 3 frames.")
 @click.option("--full", is_flag=True,
-              help="Also specialised kernels (cold compiles), start-up processes and "
-                   "scaling with resolution and triangles: minutes.")
+              help="Also specialised kernels (cold compiles), start-up processes, "
+                   "scaling with resolution and triangles, and the example scenes at "
+                   "1920x1080: minutes.")
 def bench(scenes, frames, threads, as_json, no_gl, quick, full):
     """Benchmark SCENEs (default: the benchmark and example scenes) against OpenGL.
 
@@ -297,7 +322,9 @@ def bench(scenes, frames, threads, as_json, no_gl, quick, full):
         report["kernels"] = suite.kernels(frames, threads, note)
         startup = report["startup"] = suite.startup(progress=note)
         report["scaling"] = suite.scaling(frames, threads, note)
-    report["targets"] = suite.targets(results, startup, huge)
+        report["examples"] = suite.examples_at(suite.EXAMPLE_SIZE, frames, threads,
+                                               gl_info["available"], note)
+    report["targets"] = suite.targets(results, startup, huge, report.get("examples"))
 
     if as_json:
         click.echo(json.dumps(report, indent=2))
@@ -306,7 +333,9 @@ def bench(scenes, frames, threads, as_json, no_gl, quick, full):
             for block in (kernel_lines(report["kernels"]),
                           startup_lines(report["startup"], report["targets"]),
                           scaling_lines("resolution", report["scaling"]["resolution"]),
-                          scaling_lines("triangle count", report["scaling"]["triangles"])):
+                          scaling_lines("triangle count", report["scaling"]["triangles"]),
+                          example_lines(report["examples"], suite.EXAMPLE_SIZE,
+                                        suite.same_image)):
                 click.echo("")
                 for line in block:
                     click.echo(line)

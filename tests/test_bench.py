@@ -150,3 +150,45 @@ def test_the_frame_harness_times_each_stage_of_both_sides(tiny, capsys):
         assert all(0.0 <= s < stages["total"][k] for name, v in stages.items()
                    if name != "total" for k, s in enumerate(v))
     assert "this / against" in capsys.readouterr().out
+
+
+def test_example_scenes_are_measured_again_at_the_target_size(tiny):
+    """--full's example-scene rows: each scene drawn at EXAMPLE_SIZE (here a small one)
+    in its own process, whatever size the file gives."""
+    suite = load_suite()
+    [row] = suite.examples_at((64, 40), frames=2, gl=False, scenes=[("tiny", tiny)])
+    assert row["status"] == "ok", row
+    assert (row["name"], row["width"], row["height"]) == ("tiny", 64, 40)
+    assert row["overrides"] == ["image.width=64", "image.height=40"]
+    assert suite.same_image(row) is False            # no GL: not counted in the target
+    assert suite.EXAMPLE_SIZE == (1920, 1080)
+
+
+def test_the_example_target_is_the_worst_ratio_where_gl_draws_the_same_image():
+    suite = load_suite()
+
+    def row(name, ours, gl, psnr, identical=False):
+        return {"name": name, "status": "ok", "median_s": ours, "width": 1920,
+                "height": 1080, "triangles": 2,
+                "gl": {"median_s": gl, "psnr": psnr, "identical": identical}}
+
+    rows = [row("a", 0.010, 0.010, 50.0), row("b", 0.030, 0.010, 41.0),
+            row("shadows", 0.200, 0.010, 23.0),          # GL draws no shadows: left out
+            row("same", 0.020, 0.010, None, identical=True),
+            {"name": "broken", "status": "failed", "reason": "x"}]
+    assert suite.worst_ratio(rows) == (pytest.approx(3.0), "b")
+    [target] = [t for t in suite.targets([], examples=rows) if t["key"] == "examples_vs_gl"]
+    assert target["value"] == pytest.approx(3.0) and target["met"] is False
+    assert target["scene"] == "b"
+    rows[1]["median_s"] = 0.005
+    [target] = [t for t in suite.targets([], examples=rows) if t["key"] == "examples_vs_gl"]
+    assert target["value"] == pytest.approx(2.0) and target["scene"] == "same"
+
+    from renderer.cli.bench import example_lines, target_lines
+    lines = example_lines(rows, (1920, 1080), suite.same_image)
+    assert "1920x1080" in lines[0]
+    assert any(line.lstrip().startswith("shadows") and "not in the target" in line
+               for line in lines)
+    assert not any(line.lstrip().startswith("a ") and "not in the target" in line
+                   for line in lines)
+    assert any("missed (same)" in line for line in target_lines([target]))
