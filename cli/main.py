@@ -220,7 +220,8 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
                                      param_hint="--aov")
     from renderer import pipeline, precompile, threadpool, variants
 
-    variant = variants.variant_for(loaded)
+    # The outputs asked for decide whether the kernel keeps float samples (bytes_out).
+    variant = variants.variant_for(loaded, ("color",) + tuple(name for name, _ in aov))
     # render.samples is per axis: s x s samples a pixel.
     images.check_image_size(loaded.image.width, loaded.image.height,
                             loaded.render.samples ** 2,

@@ -349,8 +349,9 @@ def transparent_last(scene, faces, face_mat, pos, view):
 
 
 def buffer_bytes_per_sample(variant):
-    """Bytes of render buffers per sample: float32 colour, float64 depth if used."""
-    return 12 + (8 if variant.zbuffer else 0)
+    """Bytes of render buffers per sample: float32 colour (none where the kernel writes
+    the 8-bit image itself: bytes_out), float64 depth if used."""
+    return (0 if variant.bytes_out else 12) + (8 if variant.zbuffer else 0)
 
 
 #: Bands drawn by one call of the raster kernel: between calls a thread checks whether
@@ -363,14 +364,17 @@ BANDS_PER_CALL = 4
 SAMPLE_DTYPE = np.float32
 
 
-def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE, outputs=None):
+def render(scene, threads=None, stats=None, sample_dtype=None, outputs=None):
     """Render a Scene to an (H, W, 3) uint8 array (row 0 at the top); with ``outputs``
     (names from renderer.outputs.NAMES), a dict name -> array of those outputs instead.
 
     threads      : number of threads (default: the cores this process may use)
     stats        : a RenderStats to fill, or None
-    sample_dtype : the colour sample buffer's type; np.float64 keeps every sample in
-                   double precision (the stability suite compares the two)
+    sample_dtype : the colour sample buffer's type, given where the caller wants one
+                   kept (the stability suite): np.float32, or np.float64 to keep every
+                   sample in double precision. None: SAMPLE_DTYPE, or no sample buffer
+                   at all where the kernel writes the 8-bit image itself
+                   (variants.writes_bytes; the same bits as the buffer and its resolve)
     outputs      : None (the image), or names such as ("color", "depth"): the outputs
                    beyond colour are computed by renderer/outputs.py, only when asked
 
@@ -380,7 +384,7 @@ def render(scene, threads=None, stats=None, sample_dtype=SAMPLE_DTYPE, outputs=N
     """
     names = None if outputs is None else _outputs().check_names(outputs)
     return kernel_cache.recovering(
-        lambda: _render_once(scene, threads, stats, np.dtype(sample_dtype), names))
+        lambda: _render_once(scene, threads, stats, sample_dtype, names))
 
 
 def _outputs():
@@ -393,7 +397,12 @@ def _outputs():
 def _render_once(scene, threads, stats, sample_dtype, wanted=None):
     t0 = time.perf_counter()
     width, height = scene.image.width, scene.image.height
-    variant = variants.variant_for(scene)
+    variant = variants.variant_for(scene, wanted)
+    if sample_dtype is None:
+        sample_dtype = np.dtype(SAMPLE_DTYPE)
+    else:   # a sample buffer asked for: kept, and resolved
+        sample_dtype = np.dtype(sample_dtype)
+        variant = variant._replace(bytes_out=False)
     cam = scene.camera
     view, proj, eye, view_dir = camera_matrices(cam, width, height)
     ortho = cam.projection == "orthographic"
@@ -493,10 +502,14 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     t1 = time.perf_counter()
 
     band_start, band_tris = bands.bin_triangles(screen, tris, bh, pool, threads, ws.empty)
-    colour = ws.empty("colour", (bh, bw, 3), sample_dtype)   # cleared band by band in the threads
+    image = np.empty((height, width, 3), np.uint8)
+    # Cleared band by band in the threads: the samples, or the image itself where the
+    # kernel writes it (bytes_out: one sample a pixel, resolved as it is written).
+    colour = image if variant.bytes_out else ws.empty("colour", (bh, bw, 3), sample_dtype)
     depth = ws.empty("depth", (bh, bw)) if variant.zbuffer else np.zeros((1, 1))
     background = np.asarray(scene.image.background, dtype=np.float64)
-    image = np.empty((height, width, 3), np.uint8)
+    rule = resolve.pixel_rule(variant.maps_colour, variant.srgb, variant.reinhard,
+                              scene.image.exposure)
     t2 = time.perf_counter()
 
     n_bands = band_start.shape[0] - 1
@@ -519,7 +532,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     # Where each band's pixel rows lie in that band alone (s divides its rows), a
     # thread resolves its bands as soon as it has drawn them, while their samples are
     # still in its cache; otherwise the rows are resolved after every band is drawn.
-    fused = BAND_ROWS % s == 0
+    fused = BAND_ROWS % s == 0 and not variant.bytes_out
     rows_per_band = BAND_ROWS // s
     resolve_seconds = [0.0] * workers
 
@@ -533,7 +546,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
             chunk = own[first:first + BANDS_PER_CALL]
             kernel(chunk, band_start, band_tris, screen, sattrs,
                    tris, tri_colour, tri_mat, materials, colour, depth, True, background,
-                   eye, view_dir, ortho, view_rot, ambient, dirlights, ptlights,
+                   rule, eye, view_dir, ortho, view_rot, ambient, dirlights, ptlights,
                    *pack.arrays, proc, counts[k], *shadow_tables)
             if fused:
                 ts = time.perf_counter()
@@ -551,7 +564,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         # This thread only waits here, so that Ctrl-C reaches it at once.
         pool.map(draw, range(workers), stop=stop.set, here=False)
     t3 = time.perf_counter()
-    if not fused:
+    if not (fused or variant.bytes_out):
         if pool is None or workers == 1:
             output_share(0)
         else:

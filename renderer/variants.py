@@ -104,6 +104,11 @@ class Variant(NamedTuple):
     alpha_map: bool = False    # some colour texture has alpha: its alpha map fetched
     # The lighting's (geometry stage and raster kernel):
     has_shadow: bool = False   # some light casts shadows onto lit triangles (shadow maps)
+    # Where the pixels go (raster kernel and pipeline): the kernel writes the 8-bit image
+    # itself, with the resolve's rule per pixel, where nothing else needs the float
+    # samples (one sample a pixel, no blending, no outputs beyond colour): no sample
+    # buffer, no resolve pass (writes_bytes).
+    bytes_out: bool = False
 
     @property
     def maps_colour(self):
@@ -181,6 +186,9 @@ class Variant(NamedTuple):
         lines.append("perspective-correct interpolation" if self.perspective_correct
                      else "affine interpolation")
         lines.append("z-buffer" if self.zbuffer else "painter's algorithm (sorted, no z-buffer)")
+        if self.bytes_out:
+            lines.append("8-bit pixels written by the raster kernel as the resolve rule "
+                         "gives them (no sample buffer, no resolve pass)")
         if self.maps_colour:
             steps = [name for name, on in (("exposure", self.exposed),
                                            ("Reinhard tone map", self.reinhard),
@@ -230,8 +238,10 @@ def is_procedural(spec):
     return spec is not None and hasattr(spec, "params")
 
 
-def variant_for(scene):
-    """The Variant a scene gets (after its overrides)."""
+def variant_for(scene, outputs=None):
+    """The Variant a scene gets (after its overrides); ``outputs``: the names of the
+    outputs a render of it computes (renderer/outputs.py), None or ("color",) for the
+    image alone."""
     modes = [SHADING_MODES[mode] for mode, _ in effective_modes(scene)]
     per_pixel = [mode in PER_PIXEL for mode in modes]
     # Shadows act where lights are evaluated: flat faces, gouraud vertices, phong pixels
@@ -287,4 +297,16 @@ def variant_for(scene):
                        for obj in scene.objects),
         alpha_map=any(getattr(obj.material, "alpha_map", False) for obj in scene.objects),
         has_shadow=shadow,
+        bytes_out=writes_bytes(scene, outputs),
     )
+
+
+def writes_bytes(scene, outputs=None):
+    """Whether the raster kernel can write ``scene``'s 8-bit pixels itself (Variant's
+    bytes_out): one sample a pixel (no box filter to apply after every sample is
+    drawn: the colour rule, any colour space, tone map and exposure, is then a function
+    of the pixel's last write), nothing blended (a blend reads the float colour under
+    it) and no output beyond colour (the linear and alpha outputs read the samples)."""
+    transparent = any(getattr(obj.material, "transparent", False) for obj in scene.objects)
+    return (scene.render.samples == 1 and not transparent
+            and not (set(outputs or ()) - {"color"}))

@@ -5,6 +5,7 @@ expected value is computed here from the contract (SCENE_FORMAT.md: pixel centre
 (i + 0.5, j + 0.5), top-left rule), not taken from the implementation.
 """
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from renderer.scene import scene_from_dict
 from renderer.raster import bands, resolve, scanline
 from renderer.tolerances import BAND_ROWS
 
+ROOT = Path(__file__).resolve().parents[1]
 Q = 1.0 / 256.0    # vertex coordinates are multiples of Q: edge functions exact in float64
 
 
@@ -65,7 +67,7 @@ def draw(xy, tris, width, height, *, z=None, colours=None, zbuf=False, persp=Tru
     kernel = scanline.raster_kernel(variant)
     no_textures = textures.pack([]).arrays
     kernel(order, start, lists, screen, sattrs, tris, tri_colour, np.zeros(nt, np.int32),
-           material_rows(mode), buffer, depth, False, np.zeros(3), np.zeros(3),
+           material_rows(mode), buffer, depth, False, np.zeros(3), np.zeros(4), np.zeros(3),
            np.array([0.0, 0.0, 1.0]), False,
            np.identity(3), np.zeros(3), np.zeros((0, 6)), np.zeros((0, 9)), *no_textures,
            np.zeros((0, procedural.PARAMS_SIZE)), counts, *shadows.empty_tables())
@@ -519,6 +521,63 @@ def test_resolve_single_sample_boundaries():
     # 255 * 0.5 = 127.5 exactly: rounds half up.
     assert resolve.resolve(np.full((1, 1, 3), 0.5, np.float32), 1)[0, 0, 0] == 128
     assert np.all(resolve.resolve(np.full((1, 1, 3), np.nan, np.float32), 1) == 0)
+
+
+RULES = {   # resolve.pixel_rule arguments: version 1's, and version 2's colour steps
+    "version 1": dict(),
+    "srgb": dict(maps_colour=True, srgb=True),
+    "reinhard, exposure -1": dict(maps_colour=True, reinhard=True, exposure=-1.0),
+    "srgb, reinhard, exposure 0.5": dict(maps_colour=True, srgb=True, reinhard=True,
+                                          exposure=0.5),
+}
+
+
+@pytest.mark.parametrize("name", list(RULES))
+def test_a_pixel_written_as_bytes_is_the_resolve_of_its_float32_sample(name):
+    """resolve.pixel_byte (what a bytes_out kernel writes) against the resolve of a
+    float32 sample buffer holding the same values, at every rounding boundary, for
+    float64 values a float32 buffer would round, and for NaN, infinities, negatives."""
+    rng = np.random.default_rng(7)
+    half = (np.arange(255) + 0.5) / 255.0     # float64 boundaries, which float32 moves
+    values = np.concatenate([
+        boundary_values().astype(np.float64), half, np.nextafter(half, -1.0),
+        np.nextafter(half, 2.0), rng.uniform(-0.5, 3.0, 3000),
+        [np.nan, np.inf, -np.inf, -0.0, 0.0, 1.0, 0.5, 1e300, -1e-30, 1e-45]])
+    values = np.concatenate([values, np.zeros((-len(values)) % 3)])
+    with np.errstate(over="ignore"):          # 1e300 is inf in float32, as in the buffer
+        samples = values.astype(np.float32).reshape(1, -1, 3)
+    kwargs = RULES[name]
+    if kwargs:
+        want = resolve.resolve_mapped(samples, 1, kwargs.get("srgb", False),
+                                      kwargs.get("reinhard", False), kwargs.get("exposure", 0.0))
+    else:
+        want = resolve.resolve(samples, 1)
+    rule = resolve.pixel_rule(**kwargs)
+    as_tuple = (rule[0] != 0.0, rule[1], rule[2] != 0.0, rule[3] != 0.0)
+    got = np.array([resolve.pixel_byte(v, as_tuple) for v in values], np.uint8)
+    np.testing.assert_array_equal(got, want.reshape(-1))
+
+
+@pytest.mark.parametrize("name, sets", [
+    ("shading_modes", []),                      # unlit, flat, gouraud, phong
+    ("painter", []),                            # painter's order: the last write is kept
+    ("color_srgb", []),                         # sRGB encoding
+    ("mixed_lights", []),                       # reinhard and an exposure
+    ("shading_modes", ["image.color_space=srgb", "image.exposure=-0.5"]),
+])
+def test_the_kernels_own_pixels_are_the_resolve_of_the_sample_buffer(name, sets):
+    """A bytes_out variant (one sample a pixel, nothing blended, no outputs) writes the
+    8-bit image in the raster kernel; the same scene drawn into a float32 sample buffer
+    and resolved (asked for with sample_dtype) gives the same bits, at 1 and 2 threads."""
+    import renderer
+
+    path = ROOT / "scenes" / f"{name}.yaml"
+    scene = renderer.load_scene(path, ["image.width=160", "image.height=120", *sets])
+    assert variants.variant_for(scene).bytes_out
+    resolved = pipeline.render(scene, threads=2, sample_dtype=np.float32)
+    assert len(np.unique(resolved.reshape(-1, 3), axis=0)) > 20      # a real picture
+    for threads in (1, 2):
+        np.testing.assert_array_equal(pipeline.render(scene, threads=threads), resolved)
 
 
 @pytest.mark.parametrize("s", [1, 2, 3, 4])

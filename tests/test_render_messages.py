@@ -73,7 +73,7 @@ def test_the_memory_check_counts_every_sample_of_a_supersampled_image(tmp_path, 
     from renderer import images, pipeline, variants
     from renderer.scene import scene_from_dict
 
-    scene = scene_from_dict({"image": {"width": 100, "height": 100},
+    scene = scene_from_dict({"image": {"width": 100, "height": 100}, "render": {"samples": 4},
                              "objects": [{"primitive": {"type": "sphere"}}]})
     per_sample = pipeline.buffer_bytes_per_sample(variants.variant_for(scene))
     needed = images.image_buffer_bytes(100, 100, 16, per_sample)

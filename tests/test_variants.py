@@ -60,6 +60,25 @@ def test_render_settings_become_flags():
     assert v.n_attr == 3
 
 
+def test_the_kernel_writes_the_image_only_where_nothing_reads_the_samples():
+    """bytes_out: one sample a pixel, nothing blended, no output beyond colour; a colour
+    space, tone map or exposure changes nothing of it (they share one raster kernel)."""
+    plain = make([ball("phong")])
+    assert variants.variant_for(plain).bytes_out
+    assert variants.variant_for(plain, ("color",)).bytes_out
+    assert not variants.variant_for(plain, ("color", "depth")).bytes_out
+    assert not variants.variant_for(make([ball("phong")], samples=2)).bytes_out
+    glass = make([ball("phong", opacity=0.5)])
+    assert not variants.variant_for(glass).bytes_out
+    srgb = scene_mod.scene_from_dict({"image": {"color_space": "srgb", "exposure": 1,
+                                                "tonemap": "reinhard"},
+                                      "objects": [ball("phong")]})
+    v = variants.variant_for(srgb)
+    assert v.bytes_out and v.raster() == variants.variant_for(plain).raster()
+    assert any("8-bit pixels" in line for line in v.describe())
+    assert not any("8-bit pixels" in line for line in variants.variant_for(glass).describe())
+
+
 SCENE = """\
 image: {width: 32, height: 24}
 objects:

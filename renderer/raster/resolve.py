@@ -6,7 +6,9 @@ samples, each sample first clamped to [0, 1], written as floor(255 * c + 0.5)
 c)"). NaN samples count as 0. The same rule as ``renderer.images.to_uint8`` of
 ``renderer.images.downsample`` without its float32 intermediate, in one compiled pass.
 A scene with the version 1 colour settings (``color_space: linear``, ``tonemap: clamp``,
-``exposure: 0``) runs this and nothing else.
+``exposure: 0``) runs this and nothing else; with one sample a pixel and nothing else
+reading the samples (``Variant.bytes_out``), the raster kernel applies the same rule,
+``byte_of``, to each pixel it writes, and no resolve pass runs at all.
 
 The colour pipeline of version 2 (``mapped_kernel``, SCENE_FORMAT.md "Colour"): each
 pixel is the mean of its samples in linear light (``linear_rows``: NaN and negative
@@ -73,9 +75,7 @@ def resolve_rows(colour, s, out, j0, j1):
         lo = np.uint64(j0 * w * 3)
         n = np.uint64(max(j1 - j0, 0) * w * 3)
         for k in range(n):
-            v = np.float64(flat_in[lo + k])
-            v = min(max(v, 0.0), 1.0) if v == v else 0.0
-            flat_out[lo + k] = np.uint8(np.floor(255.0 * v + 0.5))
+            flat_out[lo + k] = byte_of(np.float64(flat_in[lo + k]))
         return
     scale = 1.0 / (s * s)
     flat_in = colour.reshape(-1)
@@ -89,6 +89,39 @@ def resolve_rows(colour, s, out, j0, j1):
             flat_out[o + np.uint64(1)] = np.uint8(np.floor(255.0 * (g * scale) + 0.5))
             flat_out[o + np.uint64(2)] = np.uint8(np.floor(255.0 * (b * scale) + 0.5))
             o += np.uint64(3)
+
+
+@njit(cache=True, forceinline=True)
+def byte_of(v):
+    """Version 1's rule for one sample as the buffer holds it (``v``: its float32 or
+    float64 value, as float64): clamped to [0, 1], NaN as 0, written as
+    floor(255 v + 0.5). The raster kernel of a Variant with bytes_out writes its pixels
+    through this too, from the float32 a sample buffer would have held."""
+    v = min(max(v, 0.0), 1.0) if v == v else 0.0
+    return np.uint8(np.floor(255.0 * v + 0.5))
+
+
+def pixel_rule(maps_colour=False, srgb=False, reinhard=False, exposure=0.0):
+    """The colour rule of an image, as the raster kernel of a bytes_out variant takes it
+    (``pixel_byte``): (4,) float64 [version 2 pipeline (0 or 1), 2^exposure, sRGB (0 or
+    1), Reinhard (0 or 1)]. An argument, not a compile-time flag, so that a change of
+    colour space, tone map or exposure never compiles the raster kernel again."""
+    return np.array([float(maps_colour), 2.0 ** exposure, float(srgb), float(reinhard)])
+
+
+@njit(cache=True, forceinline=True)
+def pixel_byte(x, rule):
+    """The 8-bit value of one channel of a pixel whose one sample is ``x``, as the
+    float32 sample buffer and its resolve would give it: ``x`` rounded to float32, then
+    version 1's rule (``byte_of``) or, with ``maps``, version 2's: NaN and negatives as
+    0, times ``scale`` (2^exposure), tone mapped, clamped, encoded, rounded. ``rule``
+    is (maps, scale, srgb, reinhard), a pixel_rule read once by the kernel."""
+    maps, scale, srgb, reinhard = rule
+    v = np.float64(np.float32(x))
+    if not maps:
+        return byte_of(v)
+    v = v if v > 0.0 else 0.0             # NaN -> 0 too
+    return _to_byte(v * scale, srgb, reinhard)
 
 
 @njit(cache=True, forceinline=True)

@@ -98,6 +98,7 @@ from ..shading import (GOURAUD, MAT_BUMP_MAP, MAT_BUMP_MAP_KIND, MAT_BUMP_STRENG
                        MAT_TEXTURE, MAT_TEXTURE_KIND, MATCAP, NORMAL_TANGENT, PHONG,
                        PHONG_MAP)
 from ..tolerances import BAND_ROWS, MIN_NORMAL_LENGTH, MIN_SCREEN_AREA
+from . import resolve
 from .predicates import edge_sign
 
 # Per-thread counters, by index.
@@ -206,13 +207,13 @@ def first_centre_at_or_after(v):
 
 
 @njit(cache=True, nogil=True)
-def clear_band(b, colour, depth, background, zbuffer):
-    """Clear the rows of band b: colour to ``background`` (3,) float64, depth (when
+def clear_band(b, colour, depth, r, g, bl, zbuffer):
+    """Clear the rows of band b: colour to (r, g, bl) (the background as the buffer
+    holds it: float samples, or the 8-bit pixels of a bytes_out variant), depth (when
     ``zbuffer``) to +inf. The raster kernel clears each band just before it draws it,
     so the clearing is parallel and the band's rows (0.6 MB at 1920 wide) are still in
     the core's cache when its triangles test and write them."""
     height, width = colour.shape[0], colour.shape[1]
-    r, g, bl = background[0], background[1], background[2]
     for j in range(b * BAND_ROWS, min((b + 1) * BAND_ROWS, height)):
         row = colour[j]
         for i in range(width):
@@ -690,6 +691,9 @@ def raster_kernel(variant):
     ALPHA_TEST = variant.alpha_test
     ALPHA_MAP = variant.alpha_map
     OPACITY = BLEND or ALPHA_TEST
+    BYTES = variant.bytes_out   # colour is the (H, W, 3) uint8 image, written as resolved
+    # (by resolve.pixel_byte, with the image's colour rule an argument: every colour
+    # space, tone map and exposure shares the kernel)
     R_UV, R_OBJ = R.uv, R.obj
     HAS_S = R.col_s >= 0
     R0_LO, R0_HI = R.const_range
@@ -698,9 +702,10 @@ def raster_kernel(variant):
     S_ROWS = R.size
 
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
-                     tri_mat, materials, colour, depth, clear, background, eye, view_dir,
-                     ortho, view_rot, ambient, dirlights, ptlights, texels, levels, tex_table,
-                     tex_scales, proc, counts, shadow_lights, shadow_faces, shadow_texels):
+                     tri_mat, materials, colour, depth, clear, background, pixel_rule, eye,
+                     view_dir, ortho, view_rot, ambient, dirlights, ptlights, texels, levels,
+                     tex_table, tex_scales, proc, counts, shadow_lights, shadow_faces,
+                     shadow_texels):
         """Draw the triangles of each band in ``bands``, in their listed (drawing) order,
         after clearing the band if ``clear`` (see clear_band).
 
@@ -711,9 +716,13 @@ def raster_kernel(variant):
                      (perspective) or as they are (affine)
         tris       : (T, 3) int32;  tri_colour : (T, 6) float32 D and S;  tri_mat : (T,) int32
         materials  : (M, shading.MAT_SIZE) float64 material rows
-        colour     : (H, W, 3) float32, written;  depth : (H, W) float64 (unused without ZBUF)
+        colour     : (H, W, 3) float32 samples, written (a bytes_out variant: the uint8
+                     image, its pixels written as resolve.byte_of resolves a sample)
+        depth      : (H, W) float64 (unused without ZBUF)
         clear      : clear each band's rows first (else draw over what the buffers hold)
         background : (3,) float64, the colour the rows are cleared to
+        pixel_rule : (4,) float64 resolve.pixel_rule of the image: how a bytes_out
+                     variant writes its pixels (unread by the others)
         view_rot   : (3, 3) float64 world to view rotation (for phong maps and matcaps)
         texels, levels, tex_table, tex_scales : the scene's TexturePack arrays
         proc       : (P, procedural.PARAMS_SIZE) float64 procedural texture rows (a map of
@@ -744,9 +753,17 @@ def raster_kernel(variant):
         # the table's reference count, an atomic the threads would contend for.
         last_mat = 0
         mat = materials[0]
+        if BYTES:
+            rule = (pixel_rule[0] != 0.0, pixel_rule[1], pixel_rule[2] != 0.0,
+                    pixel_rule[3] != 0.0)
+            bg_r = resolve.pixel_byte(background[0], rule)
+            bg_g = resolve.pixel_byte(background[1], rule)
+            bg_b = resolve.pixel_byte(background[2], rule)
+        else:
+            bg_r, bg_g, bg_b = background[0], background[1], background[2]
         for b in bands:
             if clear:
-                clear_band(b, colour, depth, background, ZBUF)
+                clear_band(b, colour, depth, bg_r, bg_g, bg_b, ZBUF)
             y0 = b * BAND_ROWS
             y1 = min(y0 + BAND_ROWS, height)
             for s in range(band_start[b], band_start[b + 1]):
@@ -1041,6 +1058,12 @@ def raster_kernel(variant):
                                 colour[j, i, 0] = op * (dr + sr) + keep * colour[j, i, 0]
                                 colour[j, i, 1] = op * (dg + sg) + keep * colour[j, i, 1]
                                 colour[j, i, 2] = op * (db + sb) + keep * colour[j, i, 2]
+                            elif BYTES:
+                                # The pixel as the resolve would write it from the
+                                # float32 sample: the last write is the pixel's.
+                                colour[j, i, 0] = resolve.pixel_byte(dr + sr, rule)
+                                colour[j, i, 1] = resolve.pixel_byte(dg + sg, rule)
+                                colour[j, i, 2] = resolve.pixel_byte(db + sb, rule)
                             else:
                                 colour[j, i, 0] = dr + sr
                                 colour[j, i, 1] = dg + sg
