@@ -250,6 +250,7 @@ def render(scenes, output, width, height, samples, sets, threads, stats, quiet, 
         else:
             image = pipeline.render(loaded, threads=threads, stats=record)
     rendered_at = time.perf_counter()
+    _exit_if_terminated()
     # One image, then the process ends: the render threads kept for a next render
     # (renderer/threadpool.py) end now, not idle beside the writing and the exit.
     threadpool.shutdown()
@@ -321,10 +322,25 @@ def diff(a, b, tolerance, max_fraction, output):
 
 
 
+#: The signal that _terminated met, if any. Its SystemExit can be lost: raised while
+#: Python code runs inside a C callback (LLVM calls back into Numba while it compiles),
+#: it is printed and ignored there, and the command would go on; the command checks this
+#: before it writes anything (_exit_if_terminated).
+_terminating = None
+
+
 def _terminated(signum, _frame):
     """SIGTERM: unwind like Ctrl-C (temporary files removed, children stopped), 143."""
+    global _terminating
+    _terminating = signum
     click.echo("terminated", err=True)
     raise SystemExit(128 + signum)
+
+
+def _exit_if_terminated():
+    """End with 143 if a SIGTERM arrived whose exit was swallowed (see _terminating)."""
+    if _terminating is not None:
+        raise SystemExit(128 + _terminating)
 
 
 def _llvm_opt_level():
