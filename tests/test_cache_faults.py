@@ -57,11 +57,34 @@ def test_recovering_leaves_other_errors_alone():
 
     with pytest.raises(ValueError, match="not the cache"):
         kernel_cache.recovering(fails)
+def _seed(cache):
+    """Copy the kernels cached in the package's own __pycache__ folders (where this run
+    keeps them: the session's `scanline compile` filled them) into ``cache``, laid out
+    as Numba lays out a NUMBA_CACHE_DIR, with the marker of the sources they were
+    compiled from. Nothing to copy (another cache in use): the render compiles them."""
+    import shutil
+
+    package = Path(kernel_cache.PACKAGE)
+    for folder in sorted({p.parent for p in package.rglob("*.py")
+                          if "__pycache__" not in p.parts}):
+        files = sorted((folder / "__pycache__").glob("*.nb[ic]"))
+        if files:
+            into = cache / kernel_cache._numba_subpath(folder)
+            into.mkdir(parents=True, exist_ok=True)
+            for path in files:
+                shutil.copy2(path, into)
+    for name in (kernel_cache.MARKER, kernel_cache.STAMP):
+        if (package / "__pycache__" / name).exists():
+            shutil.copy2(package / "__pycache__" / name, cache / name)
+
+
 @pytest.fixture(scope="module")
 def compiled(tmp_path_factory):
-    """A cache folder holding this scene's compiled kernels and the image they drew,
-    compiled once for the tests of this module (each damages a copy of its own)."""
+    """A cache folder of its own holding this scene's compiled kernels and the image
+    they drew, for the tests of this module (each damages a copy of its own): the run's
+    cached kernels copied in, and whatever is missing compiled."""
     folder = tmp_path_factory.mktemp("compiled")
+    _seed(folder / "cache")
     env = dict(os.environ, NUMBA_CACHE_DIR=str(folder / "cache"))
     done = subprocess.run([sys.executable, "-m", "renderer.cli.main", "render", str(SCENE),
                            "-o", str(folder / "first.png"), "--quiet"], env=env,
@@ -83,8 +106,8 @@ def _cached_copy(tmp_path, compiled):
 @pytest.mark.parametrize("damage", ["garbage", "truncated", "empty index"])
 def test_a_corrupt_cache_file_is_dropped_and_the_run_goes_on(tmp_path, damage, compiled):
     cache, env = _cached_copy(tmp_path, compiled)
-    data = sorted(cache.rglob("*resolve_rows*.nbc"))
-    index = sorted(cache.rglob("*resolve_rows*.nbi"))
+    data = sorted(cache.rglob("*band_spans*.nbc"))
+    index = sorted(cache.rglob("*band_spans*.nbi"))
     assert data and index
     if damage == "garbage":
         data[0].write_bytes(os.urandom(200))
