@@ -239,21 +239,45 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
     luminance (Blinn, "Simulation of wrinkled surfaces", 1978). A procedural bump map
     is a height field over object space: its gradient g goes to world space by the
     normal matrix and n' = N - strength (g - (g.N) N), its surface part.
+
+    The outputs pass calls this a pixel at a time. The raster kernel writes the same
+    schedule out in its own body, calling the stages below directly: a function that
+    takes arrays and uses them inside branches (this one) makes Numba count their
+    references at every call, two atomic operations per array, which were a third of a
+    normal-mapped frame; the stages take numbers, or one array used unconditionally.
     """
+    nm, nm_id, bm, bm_id = _map_kinds(mat, normal_map, bump_map)
+    if nm == TEX_IMAGE:
+        r, g, b = textures.sample(texels, levels, tex_table, tex_scales, nm_id, u, v,
+                                  dudx, dvdx, dudy, dvdy)
+        if int(mat[MAT_NORMAL_SPACE]) == NORMAL_TANGENT:
+            return _tangent_normal(nx, ny, nz, tx, ty, tz, hand, r, g, b, tangent)
+        return _object_normal(mat, r, g, b)
+    if bm == TEX_IMAGE:
+        hu, hv = textures.sample_height_gradient(texels, levels, tex_table, tex_scales,
+                                                 bm_id, u, v)
+        return _height_bumped(nx, ny, nz, tx, ty, tz, hand, hu, hv, mat[MAT_BUMP_STRENGTH],
+                              tangent)
+    if bm == TEX_PROCEDURAL:
+        gx, gy, gz = procedural.height_gradient_at(proc, bm_id, ox, oy, oz)
+        return _gradient_bumped(mat, nx, ny, nz, gx, gy, gz)
+    return nx, ny, nz
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
+def _map_kinds(mat, normal_map, bump_map):
+    """(kind, index) of a material's normal map and of its bump map (TEX_NONE, -1 where
+    the variant has none): which of _mapped_normal's stages its pixels run."""
     nm = int(mat[MAT_NORMAL_MAP_KIND]) if normal_map else TEX_NONE
     bm = int(mat[MAT_BUMP_MAP_KIND]) if bump_map else TEX_NONE
-    if nm == TEX_NONE and bm == TEX_NONE:
-        return nx, ny, nz
-    if nm == TEX_NONE and bm == TEX_PROCEDURAL:
-        gx, gy, gz = procedural.height_gradient_at(proc, int(mat[MAT_BUMP_MAP]), ox, oy, oz)
-        o = MAT_NORMAL_MATRIX
-        wx = mat[o] * gx + mat[o + 1] * gy + mat[o + 2] * gz
-        wy = mat[o + 3] * gx + mat[o + 4] * gy + mat[o + 5] * gz
-        wz = mat[o + 6] * gx + mat[o + 7] * gy + mat[o + 8] * gz
-        d = wx * nx + wy * ny + wz * nz
-        k = mat[MAT_BUMP_STRENGTH]
-        return shading.normalize3(nx - k * (wx - d * nx), ny - k * (wy - d * ny),
-                                  nz - k * (wz - d * nz))
+    return (nm, int(mat[MAT_NORMAL_MAP]) if normal_map else -1,
+            bm, int(mat[MAT_BUMP_MAP]) if bump_map else -1)
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
+def _tangent_frame(nx, ny, nz, tx, ty, tz, hand, tangent):
+    """T made orthogonal to N (Gram-Schmidt) and B = handedness * N x T; without
+    ``tangent``, T as given (zero) and B zero."""
     bx = by = bz = 0.0
     if tangent:
         d = tx * nx + ty * ny + tz * nz
@@ -262,23 +286,49 @@ def _mapped_normal(nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx, dvdx, dudy, dv
         bx = sign * (ny * tz - nz * ty)
         by = sign * (nz * tx - nx * tz)
         bz = sign * (nx * ty - ny * tx)
-    if nm == TEX_IMAGE:
-        r, g, b = textures.sample(texels, levels, tex_table, tex_scales,
-                                  int(mat[MAT_NORMAL_MAP]), u, v, dudx, dvdx, dudy, dvdy)
-        mx, my, mz = 2.0 * r - 1.0, 2.0 * g - 1.0, 2.0 * b - 1.0
-        if int(mat[MAT_NORMAL_SPACE]) == NORMAL_TANGENT:
-            return shading.normalize3(tx * mx + bx * my + nx * mz,
-                                      ty * mx + by * my + ny * mz,
-                                      tz * mx + bz * my + nz * mz)
-        o = MAT_NORMAL_MATRIX
-        return shading.normalize3(mat[o] * mx + mat[o + 1] * my + mat[o + 2] * mz,
-                                  mat[o + 3] * mx + mat[o + 4] * my + mat[o + 5] * mz,
-                                  mat[o + 6] * mx + mat[o + 7] * my + mat[o + 8] * mz)
-    hu, hv = textures.sample_height_gradient(texels, levels, tex_table, tex_scales,
-                                             int(mat[MAT_BUMP_MAP]), u, v)
+    return tx, ty, tz, bx, by, bz
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
+def _tangent_normal(nx, ny, nz, tx, ty, tz, hand, r, g, b, tangent):
+    """A tangent-space normal map's texel (r, g, b) to the shading normal."""
+    tx, ty, tz, bx, by, bz = _tangent_frame(nx, ny, nz, tx, ty, tz, hand, tangent)
+    mx, my, mz = 2.0 * r - 1.0, 2.0 * g - 1.0, 2.0 * b - 1.0
+    return shading.normalize3(tx * mx + bx * my + nx * mz, ty * mx + by * my + ny * mz,
+                              tz * mx + bz * my + nz * mz)
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
+def _object_normal(mat, r, g, b):
+    """An object-space normal map's texel (r, g, b) to the shading normal, by the
+    material's normal matrix."""
+    mx, my, mz = 2.0 * r - 1.0, 2.0 * g - 1.0, 2.0 * b - 1.0
+    o = MAT_NORMAL_MATRIX
+    return shading.normalize3(mat[o] * mx + mat[o + 1] * my + mat[o + 2] * mz,
+                              mat[o + 3] * mx + mat[o + 4] * my + mat[o + 5] * mz,
+                              mat[o + 6] * mx + mat[o + 7] * my + mat[o + 8] * mz)
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
+def _height_bumped(nx, ny, nz, tx, ty, tz, hand, hu, hv, strength, tangent):
+    """An image bump map's height gradient (dh/du, dh/dv) to the shading normal."""
+    tx, ty, tz, bx, by, bz = _tangent_frame(nx, ny, nz, tx, ty, tz, hand, tangent)
+    return shading.normalize3(nx - strength * (hu * tx + hv * bx),
+                              ny - strength * (hu * ty + hv * by),
+                              nz - strength * (hu * tz + hv * bz))
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
+def _gradient_bumped(mat, nx, ny, nz, gx, gy, gz):
+    """A procedural bump map's object-space height gradient g to the shading normal."""
+    o = MAT_NORMAL_MATRIX
+    wx = mat[o] * gx + mat[o + 1] * gy + mat[o + 2] * gz
+    wy = mat[o + 3] * gx + mat[o + 4] * gy + mat[o + 5] * gz
+    wz = mat[o + 6] * gx + mat[o + 7] * gy + mat[o + 8] * gz
+    d = wx * nx + wy * ny + wz * nz
     k = mat[MAT_BUMP_STRENGTH]
-    return shading.normalize3(nx - k * (hu * tx + hv * bx), ny - k * (hu * ty + hv * by),
-                              nz - k * (hu * tz + hv * bz))
+    return shading.normalize3(nx - k * (wx - d * nx), ny - k * (wy - d * ny),
+                              nz - k * (wz - d * nz))
 
 
 @njit(cache=True, forceinline=True, no_cpython_wrapper=True)
@@ -315,16 +365,18 @@ def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales)
           + w01 * texels[base + k01, 1] + w11 * texels[base + k11, 1])
     db = (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
           + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2])
-    sr = sg = sb = 0.0
-    if int(mat[MAT_LIGHT_MAP_S_KIND]) == TEX_IMAGE:
-        base = levels[tex_table[sid, textures.TEX_FIRST_LEVEL], textures.LEVEL_OFFSET]
-        sr = (w00 * texels[base + k00, 0] + w10 * texels[base + k10, 0]
-              + w01 * texels[base + k01, 0] + w11 * texels[base + k11, 0])
-        sg = (w00 * texels[base + k00, 1] + w10 * texels[base + k10, 1]
-              + w01 * texels[base + k01, 1] + w11 * texels[base + k11, 1])
-        sb = (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
-              + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2])
-    return dr, dg, db, sr, sg, sb
+    # The S map read without a branch (a matcap has none: D's texels stand in, and S is
+    # 0): see _mapped_normal for why a branch that uses arrays costs here.
+    has_s = int(mat[MAT_LIGHT_MAP_S_KIND]) == TEX_IMAGE
+    base = levels[tex_table[sid if has_s else tid, textures.TEX_FIRST_LEVEL],
+                  textures.LEVEL_OFFSET]
+    sr = (w00 * texels[base + k00, 0] + w10 * texels[base + k10, 0]
+          + w01 * texels[base + k01, 0] + w11 * texels[base + k11, 0])
+    sg = (w00 * texels[base + k00, 1] + w10 * texels[base + k10, 1]
+          + w01 * texels[base + k01, 1] + w11 * texels[base + k11, 1])
+    sb = (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
+          + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2])
+    return dr, dg, db, sr if has_s else 0.0, sg if has_s else 0.0, sb if has_s else 0.0
 
 
 # ------------------------------------------------------------------ triangle setup
@@ -800,9 +852,10 @@ def raster_kernel(variant):
                             and textures.span_sampled(levels, tex_table, tex_id))
                 spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if SPEC_MAP else TEX_NONE
                 spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
-                bumpy_mat = BUMPY and (
-                    (NORMAL_MAP and int(mat[MAT_NORMAL_MAP_KIND]) != TEX_NONE)
-                    or (BUMP_MAP and int(mat[MAT_BUMP_MAP_KIND]) != TEX_NONE))
+                nm_kind, nm_id, bm_kind, bm_id = _map_kinds(mat, NORMAL_MAP, BUMP_MAP)
+                nm_tangent = not BUMPY or int(mat[MAT_NORMAL_SPACE]) == NORMAL_TANGENT
+                bump_strength = mat[MAT_BUMP_STRENGTH] if BUMP_MAP else 0.0
+                bumpy_mat = BUMPY and (nm_kind != TEX_NONE or bm_kind != TEX_NONE)
                 # Transparency: a blended material tests depth and never writes it; an
                 # alpha-cut one writes it for the fragments it keeps; the opacity, its
                 # cutoff and the alpha map (premultiplied colour, see textures.py).
@@ -995,13 +1048,30 @@ def raster_kernel(variant):
                                     # or a phong map or matcap lookup (the leaf stages called
                                     # from here: see the module docstring).
                                     nx, ny, nz = span_vec3(span, R.normal, k)
-                                    if BUMPY:
+                                    if BUMPY:   # _mapped_normal, written out
                                         tx, ty, tz, hand = pixel_tangent(span, R, k, TANGENT)
-                                        nx, ny, nz = _mapped_normal(
-                                            nx, ny, nz, tx, ty, tz, hand, mat, u, v, dudx,
-                                            dvdx, dudy, dvdy, ox, oy, oz, texels, levels,
-                                            tex_table, tex_scales, proc, NORMAL_MAP, BUMP_MAP,
-                                            TANGENT)
+                                        if nm_kind == TEX_IMAGE:
+                                            mr, mg, mb = textures.sample(
+                                                texels, levels, tex_table, tex_scales, nm_id,
+                                                u, v, dudx, dvdx, dudy, dvdy)
+                                            if nm_tangent:
+                                                nx, ny, nz = _tangent_normal(
+                                                    nx, ny, nz, tx, ty, tz, hand, mr, mg, mb,
+                                                    TANGENT)
+                                            else:
+                                                nx, ny, nz = _object_normal(mat, mr, mg, mb)
+                                        elif bm_kind == TEX_IMAGE:
+                                            hu, hv = textures.sample_height_gradient(
+                                                texels, levels, tex_table, tex_scales, bm_id,
+                                                u, v)
+                                            nx, ny, nz = _height_bumped(
+                                                nx, ny, nz, tx, ty, tz, hand, hu, hv,
+                                                bump_strength, TANGENT)
+                                        elif PROCEDURAL and bm_kind == TEX_PROCEDURAL:
+                                            gx, gy, gz = procedural.height_gradient_at(
+                                                proc, bm_id, ox, oy, oz)
+                                            nx, ny, nz = _gradient_bumped(mat, nx, ny, nz, gx,
+                                                                          gy, gz)
                                     if LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP):
                                         dr, dg, db, sr, sg, sb = _light_map(
                                             nx, ny, nz, mat, view_rot, texels, levels,
