@@ -8,11 +8,15 @@ The scenes are grouped by kernel variant (renderer/variants.py) and compiled in 
 processes, as many at a time as this process may
 use cores, since Numba compiles one function at a time per process:
 
-1. at once: one child renders the first variant's scene, which compiles the kernels
-   every variant shares (vertices, faces, bands, resolve) and its raster kernel, while
-   the others compile the other variants' raster kernels, one a child
-   (``python -m renderer.precompile``);
-2. then one child renders every other scene once: their raster kernels load from the
+1. one child renders the scene of the variant with the most features, which compiles
+   the kernels every variant shares (vertices, faces, bands) while its raster kernel,
+   and with it most of the stages the raster kernels share, compiles in a second
+   process beside it (as ``scanline render`` does with an empty cache:
+   renderer/precompile.py);
+2. then the other variants' raster kernels, one a child (``python -m
+   renderer.precompile``), as many at a time as there are cores: their shared stages
+   load from the cache instead of compiling in each of the first children at once;
+3. then one child renders every other scene once: their raster kernels load from the
    cache, and what is left (the few kernels a variant adds besides its raster kernel)
    compiles, one process, so that no two processes write one kernel's cache entry.
 
@@ -50,6 +54,13 @@ def _groups(paths, sets):
         loaded = scene_mod.load_scene(path, list(sets))
         groups.setdefault(variants.variant_for(loaded), []).append(path)
     return groups
+
+
+def compile_order(groups):
+    """The variants, the one with the most features first (then in the order first
+    seen): its raster kernel's stages are most of what the others share, so they are
+    cached before the others compile side by side (each would compile them again)."""
+    return sorted(groups, key=lambda v: -sum(map(bool, v)))
 
 
 def _run(jobs, processes):
@@ -92,15 +103,22 @@ def compile_command(scenes, sets, processes):
     groups = _groups(paths, sets)
     processes = processes or _cores()
     options = [arg for item in sets for arg in ("--set", item)]
-    variants = list(groups)
+    variants = compile_order(groups)
     first = variants[0]
+    beside = ["--beside"] if processes > 1 else []
     jobs = [("compile 0", "the shared kernels and the raster kernel of " + ", ".join(
-        Path(p).stem for p in groups[first]), ["--scene", groups[first][0], *options])]
+        Path(p).stem for p in groups[first]), ["--scene", groups[first][0], *options,
+                                               *beside])]
+    total = 0
+    for label, result in _run(jobs, 1):
+        total += result["compiled"]
+        click.echo(f"{label}: {result['compiled']} functions compiled, "
+                   f"{result['seconds']:.1f} s")
+    jobs = []
     for k, variant in enumerate(variants[1:], 1):
         if not precompile._cached(scanline.raster_kernel(variant)):
             jobs.append((f"compile {k}", "the raster kernel of " + ", ".join(
                 Path(p).stem for p in groups[variant]), [json.dumps(list(variant))]))
-    total = 0
     for label, result in _run(jobs, processes):
         total += result["compiled"]
         click.echo(f"{label}: {result['compiled']} functions compiled, "
@@ -116,7 +134,7 @@ def compile_command(scenes, sets, processes):
         click.echo(f"bytecode of the package's {modules} Python modules written")
     click.echo(f"compiled {total} functions for {len(paths)} scenes ({len(variants)} "
                f"variants) in {time.perf_counter() - start:.1f} s with up to "
-               f"{min(processes, len(jobs))} processes")
+               f"{min(processes, max(len(jobs), 1 + bool(beside)))} processes")
 
 
 def write_bytecode():
@@ -144,9 +162,10 @@ def write_bytecode():
 
 def worker(argv):
     """A scene job: render each ``--scene`` once (every kernel it uses compiles into the
-    cache) with the ``--set`` overrides; prints a JSON line with the functions compiled
-    and the seconds."""
-    from renderer import pipeline, precompile
+    cache) with the ``--set`` overrides; with ``--beside``, the first scene's raster
+    kernel compiles in a second process meanwhile. Prints a JSON line with the functions
+    compiled (both processes') and the seconds."""
+    from renderer import pipeline, precompile, variants
     from renderer.scene import load_scene
 
     start = time.perf_counter()
@@ -154,10 +173,14 @@ def worker(argv):
     sets = [argv[k + 1] for k in range(len(argv) - 1) if argv[k] == "--set"]
 
     def render_all():
-        for path in paths:
-            pipeline.render(load_scene(path, sets), threads=1)
+        for k, path in enumerate(paths):
+            scene = load_scene(path, sets)
+            if k == 0 and "--beside" in argv:
+                precompile.start(variants.variant_for(scene), report=True)
+            pipeline.render(scene, threads=1)
 
     compiled = precompile.compiled_functions(render_all)
+    compiled += sum(r["compiled"] for r in precompile.reports)
     print(json.dumps({"compiled": compiled, "seconds": time.perf_counter() - start}))
     return 0
 

@@ -72,10 +72,16 @@ def _cores():
         os.cpu_count() or 1)
 
 
-def start(variant):
+#: The JSON reports of the children :func:`start` ran with ``report`` (functions
+#: compiled, seconds), as :func:`wait` read them.
+reports = []
+
+
+def start(variant, report=False):
     """Start compiling ``variant``'s raster kernel in a child process, unless it is cached
     already, cannot be cached, or there is no second core. Returns whether a child was
-    started; :func:`wait` (which the pipeline calls before it rasterises) joins it."""
+    started; :func:`wait` (which the pipeline calls before it rasterises) joins it, and
+    with ``report`` keeps the child's report in :data:`reports`."""
     from .raster import scanline
 
     if variant in _pending or _cores() < 2:
@@ -87,8 +93,9 @@ def start(variant):
     try:
         child = subprocess.Popen(
             [sys.executable, "-m", "renderer.precompile", json.dumps(list(variant))],
-            cwd=root, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL)
+            cwd=root, stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE if report else subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL, text=True)
     except OSError:
         return False
     _pending[variant] = child
@@ -103,11 +110,14 @@ def wait(variant):
         return
     start = time.perf_counter()
     try:
-        child.wait(timeout=WAIT_SECONDS)
+        out, _ = child.communicate(timeout=WAIT_SECONDS)
     except subprocess.TimeoutExpired:
         child.kill()
         child.wait()
+        out = None
     waits.append((start, time.perf_counter()))
+    if out and child.returncode == 0:
+        reports.append(json.loads(out.strip().splitlines()[-1]))
 
 
 def stop():

@@ -70,3 +70,18 @@ def test_a_bad_scene_is_one_line_and_status_2(tmp_path):
         assert lines[0].startswith("error: ") and words in lines[0]
         assert done.stdout == ""
     assert not any((tmp_path / "cache").rglob("*.nbc"))
+
+
+def test_the_variant_with_the_most_features_compiles_first():
+    """Its raster kernel's stages (compiled beside the shared kernels) are most of what
+    the other variants share; compiled later, side by side, they would compile twice."""
+    from renderer import variants
+    from renderer.cli.compile import compile_order
+
+    plain = variants.Variant(True, False, False, False, True, True)
+    textured = plain._replace(has_pixel=True, textured=True, need_lod=True, image_maps=True)
+    mapped = textured._replace(has_normal_map=True, need_tangent=True)
+    groups = {plain: ["a.yaml"], mapped: ["c.yaml"], textured: ["b.yaml"]}
+    assert compile_order(groups) == [mapped, textured, plain]
+    same = plain._replace(zbuffer=False, perspective_correct=False)
+    assert compile_order({plain: ["a"], same._replace(has_const=False): ["b"]})[0] == plain
