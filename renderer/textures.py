@@ -948,26 +948,36 @@ def lod_span(span, n, rd, rl, textures, levels, scales, t):
 
 @njit(cache=True, forceinline=True)
 def span_sampled(levels, textures, t):
-    """Whether :func:`sample_span` serves image texture t: both sides of its level 0 are
-    powers of two (so are its mip levels'), where a wrap is exact float arithmetic."""
+    """Whether :func:`sample_span` serves image texture t: it has texels (any size: the
+    wraps of _wrap_float are exact for every side)."""
     first = textures[t, TEX_FIRST_LEVEL]
-    w = levels[first, LEVEL_WIDTH]
-    h = levels[first, LEVEL_HEIGHT]
-    return w > 0 and h > 0 and w & (w - 1) == 0 and h & (h - 1) == 0
+    return levels[first, LEVEL_WIDTH] > 0 and levels[first, LEVEL_HEIGHT] > 0
 
 
 @njit(cache=True, forceinline=True, no_cpython_wrapper=True)
-def _wrap_float(f, n, inv, mode):
-    """wrap_index of the integer-valued float f (|f| < 2**52) for a power-of-two side n
-    (inv = 1 / n), in float arithmetic, which is exact here (f inv only moves the
-    exponent): the same texel, with no branch, so that a loop over a span's pixels
-    vectorises. ``mode`` is a constant where it is called (see _texel_addresses). The
-    floors are np.floor's, a float: math.floor's is an int64, whose conversions AVX2
-    cannot do four at a time."""
+def _wrap_float(f, n, inv, mode, exact):
+    """wrap_index of the integer-valued float f (|f| < 2**52) for a side n (inv = 1 / n)
+    in float arithmetic, exactly: the same texel, with no branch, so that a loop over a
+    span's pixels vectorises. ``mode`` is a constant where it is called (see
+    _texel_addresses). The floors are np.floor's, a float: math.floor's is an int64,
+    whose conversions AVX2 cannot do four at a time.
+
+    q = floor(f inv) is floor(f / n) where n is a power of two (f inv only moves the
+    exponent: ``exact``, a constant where it is called); for another n, 1 / n is rounded
+    and q may be one off (|f / n| < 2**51 keeps the error under one), so r = f - n q
+    (exact: integers under 2**53) is put back into [0, n) by one step either way, with
+    q, by selects."""
     if mode == WRAP_CLAMP:
         return min(max(f, 0.0), n - 1.0)
     q = np.floor(f * inv)
     r = f - n * q
+    if not exact:
+        over = r >= n
+        r = r - n if over else r
+        q = q + 1.0 if over else q
+        under = r < 0.0
+        r = r + n if under else r
+        q = q - 1.0 if under else q
     if mode == WRAP_MIRROR:
         return n - 1.0 - r if q - 2.0 * np.floor(0.5 * q) != 0.0 else r
     return r
@@ -985,10 +995,11 @@ def _reduce_span(x, n, mode):
 
 
 @njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
-def _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv, mode):
+def _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv, mode, exact):
     """sample_span's first pass, at the level in row ``row`` of ``levels``: each pixel's
     four texel addresses into rows rs..rs + 3 and its weights alpha, beta into rows
-    rs + 4, rs + 5 (_filter_level's); returns the number of pixels too far out for it."""
+    rs + 4, rs + 5 (_filter_level's); returns the number of pixels too far out for it.
+    ``exact``: the level's sides are powers of two (see _wrap_float)."""
     off = float(levels[row, LEVEL_OFFSET])
     w = float(levels[row, LEVEL_WIDTH])
     h = float(levels[row, LEVEL_HEIGHT])
@@ -1003,10 +1014,10 @@ def _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv, mode):
         outside += 0 if (abs(x) < COORD_REDUCE and abs(y) < COORD_REDUCE) else 1
         fx = np.floor(x)
         fy = np.floor(y)
-        i0 = _wrap_float(fx, w, inv_w, mode)
-        j0 = _wrap_float(fy, h, inv_h, mode)
-        i1 = _wrap_float(fx + 1.0, w, inv_w, mode) if linear else i0
-        j1 = _wrap_float(fy + 1.0, h, inv_h, mode) if linear else j0
+        i0 = _wrap_float(fx, w, inv_w, mode, exact)
+        j0 = _wrap_float(fy, h, inv_h, mode, exact)
+        i1 = _wrap_float(fx + 1.0, w, inv_w, mode, exact) if linear else i0
+        j1 = _wrap_float(fy + 1.0, h, inv_h, mode, exact) if linear else j0
         span[rs, k] = off + j0 * w + i0
         span[rs + 1, k] = off + j0 * w + i1
         span[rs + 2, k] = off + j1 * w + i0
@@ -1059,15 +1070,24 @@ def sample_span(span, n, ruv, rl, trilinear, rout, rs, texels, levels, textures,
         # Pass 1: the four texels' addresses and the weights, at one level, with the
         # wrap mode a constant of the loop.
         row = first + min(level + tap, count - 1)
-        if mode == WRAP_REPEAT:
+        w = levels[row, LEVEL_WIDTH]
+        h = levels[row, LEVEL_HEIGHT]
+        pow2 = w & (w - 1) == 0 and h & (h - 1) == 0
+        if mode == WRAP_CLAMP:
             outside += _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv,
-                                        WRAP_REPEAT)
-        elif mode == WRAP_CLAMP:
+                                        WRAP_CLAMP, True)
+        elif mode == WRAP_REPEAT and pow2:
             outside += _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv,
-                                        WRAP_CLAMP)
+                                        WRAP_REPEAT, True)
+        elif mode == WRAP_REPEAT:
+            outside += _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv,
+                                        WRAP_REPEAT, False)
+        elif pow2:
+            outside += _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv,
+                                        WRAP_MIRROR, True)
         else:
             outside += _texel_addresses(span, n, ruv, rs, levels, row, linear, su, sv,
-                                        WRAP_MIRROR)
+                                        WRAP_MIRROR, False)
         if outside:
             break
         # Pass 2: the four texels blended (_filter_level), and the level weighted into

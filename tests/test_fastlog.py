@@ -125,12 +125,15 @@ def _by_spans_of(length, span, trilinear, arrays):
     return got
 
 
-@pytest.mark.parametrize("shape", [(64, 64), (256, 32), (1, 8), (2, 1)])
+# Sides such as 49, 98 and 103, where (k n) * fl(1 / n) falls below k for most k, put a
+# float floor of f / n one off (_wrap_float's correction); 37, 5, 3, 7 do not.
+@pytest.mark.parametrize("shape", [(64, 64), (256, 32), (1, 8), (2, 1), (37, 5), (3, 7),
+                                   (49, 103), (98, 6)])
 @pytest.mark.parametrize("wrap", ["repeat", "clamp", "mirror"])
 @pytest.mark.parametrize("filter", ["nearest", "bilinear", "trilinear"])
 def test_sample_span_gives_sample_bits(shape, wrap, filter):
     """The kernels' long spans fetch and blend the colour texture's texels a span at a
-    time (textures.sample_span, powers of two); short spans call sample(). Both must give
+    time (textures.sample_span, any size); short spans call sample(). Both must give
     the same bits, at coordinates far out (1e6, 2**52 and beyond, which sample reduces
     with fmod), negative, NaN and inf included, in every wrap mode and filter."""
     rng = np.random.default_rng(sum(shape) + len(wrap) + len(filter))
@@ -142,6 +145,11 @@ def test_sample_span_gives_sample_bits(shape, wrap, filter):
     span[0] = rng.normal(0.0, 5.0, n)
     span[1] = rng.normal(0.0, 5.0, n)
     span[0, :200] *= 1e6
+    # Coordinates on the texel grid, multiples of the side included (where a rounded 1/n
+    # puts floor(f / n) one off), far out too.
+    grid = rng.integers(-3 * 10**6, 3 * 10**6, 200) / np.array(shape[::-1] * 100)[:200]
+    span[0, 200:400] = grid / 3.0
+    span[1, 200:400] = grid[::-1] / 0.7
     span[2:6] = rng.normal(0.0, 1.0, (4, n)) * np.exp(rng.uniform(-12.0, 3.0, (4, n)))
     arrays = pack.arrays + (0,)
     want = np.zeros((3, n))
@@ -171,8 +179,8 @@ def test_sample_span_gives_sample_bits(shape, wrap, filter):
         assert np.array_equal(want_part.view(np.int64), out.view(np.int64)), far
 
 
-def test_sample_span_serves_powers_of_two_only():
-    for shape, served in (((64, 32), True), ((1, 1), True), ((37, 5), False),
-                          ((64, 48), False)):
+def test_sample_span_serves_every_texture_with_texels():
+    for shape, served in (((64, 32), True), ((1, 1), True), ((37, 5), True),
+                          ((64, 48), True)):
         pack = tx.pack([tx.make_texture(np.zeros(shape + (3,), np.float32))])
         assert tx.span_sampled(pack.levels, pack.textures, 0) == served, shape

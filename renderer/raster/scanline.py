@@ -848,7 +848,7 @@ def raster_kernel(variant):
                 lod_span = (NEED_LOD and tex_kind == TEX_IMAGE
                             and tex_table[tex_id, textures.TEX_FILTER]
                             == textures.FILTER_TRILINEAR)
-                tex_pow2 = (TEXTURED and tex_kind == TEX_IMAGE
+                tex_by_span = (TEXTURED and tex_kind == TEX_IMAGE
                             and textures.span_sampled(levels, tex_table, tex_id))
                 spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if SPEC_MAP else TEX_NONE
                 spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
@@ -1000,7 +1000,7 @@ def raster_kernel(variant):
                                               tex_scales, tex_id)
                         # -------- the colour texture's texels a span at a time (the
                         # same bits as sample_level, vectorised where it can be).
-                        texel_span = TEXTURED and tex_pow2 and long_span
+                        texel_span = TEXTURED and tex_by_span and long_span
                         if texel_span:
                             textures.sample_span(span, n, R.uv, R.lod, level_span, R.texel,
                                                  R.texel_scratch, texels, levels, tex_table,
