@@ -19,6 +19,7 @@ import json
 import statistics
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]   # the checkout, or the installed renderer/
@@ -50,8 +51,10 @@ print(json.dumps(out))
 
 
 def _one(python, frames, threads, scenes):
+    # From a folder of no checkout's: ``python -c`` puts its working folder first on
+    # sys.path, and from a checkout both sides would import that checkout's renderer.
     done = subprocess.run([python, "-c", CHILD, str(frames), str(threads), *scenes],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, cwd=tempfile.gettempdir())
     if done.returncode != 0:
         raise SystemExit(f"{python}: {done.stderr.strip().splitlines()[-1:]}")
     return json.loads(done.stdout.strip().splitlines()[-1])
