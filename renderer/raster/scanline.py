@@ -359,24 +359,25 @@ def _light_map(nx, ny, nz, mat, view_rot, texels, levels, tex_table, tex_scales)
     w00, w10, w01, w11 = (1 - a) * (1 - c), a * (1 - c), (1 - a) * c, a * c
     k00, k10 = j0 * width + i0, j0 * width + i1
     k01, k11 = j1 * width + i0, j1 * width + i1
-    dr = (w00 * texels[base + k00, 0] + w10 * texels[base + k10, 0]
-          + w01 * texels[base + k01, 0] + w11 * texels[base + k11, 0])
-    dg = (w00 * texels[base + k00, 1] + w10 * texels[base + k10, 1]
-          + w01 * texels[base + k01, 1] + w11 * texels[base + k11, 1])
-    db = (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
-          + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2])
+    dr, dg, db = _four_taps(texels, base, k00, k10, k01, k11, w00, w10, w01, w11)
     # The S map read without a branch (a matcap has none: D's texels stand in, and S is
     # 0): see _mapped_normal for why a branch that uses arrays costs here.
     has_s = int(mat[MAT_LIGHT_MAP_S_KIND]) == TEX_IMAGE
     base = levels[tex_table[sid if has_s else tid, textures.TEX_FIRST_LEVEL],
                   textures.LEVEL_OFFSET]
-    sr = (w00 * texels[base + k00, 0] + w10 * texels[base + k10, 0]
-          + w01 * texels[base + k01, 0] + w11 * texels[base + k11, 0])
-    sg = (w00 * texels[base + k00, 1] + w10 * texels[base + k10, 1]
-          + w01 * texels[base + k01, 1] + w11 * texels[base + k11, 1])
-    sb = (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
-          + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2])
+    sr, sg, sb = _four_taps(texels, base, k00, k10, k01, k11, w00, w10, w01, w11)
     return dr, dg, db, sr if has_s else 0.0, sg if has_s else 0.0, sb if has_s else 0.0
+
+
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True)
+def _four_taps(texels, base, k00, k10, k01, k11, w00, w10, w01, w11):
+    """The bilinear blend (r, g, b) of the texels base + k.. weighted w.. (_light_map's)."""
+    return ((w00 * texels[base + k00, 0] + w10 * texels[base + k10, 0]
+             + w01 * texels[base + k01, 0] + w11 * texels[base + k11, 0]),
+            (w00 * texels[base + k00, 1] + w10 * texels[base + k10, 1]
+             + w01 * texels[base + k01, 1] + w11 * texels[base + k11, 1]),
+            (w00 * texels[base + k00, 2] + w10 * texels[base + k10, 2]
+             + w01 * texels[base + k01, 2] + w11 * texels[base + k11, 2]))
 
 
 # ------------------------------------------------------------------ triangle setup
