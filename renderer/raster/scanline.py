@@ -770,7 +770,7 @@ def raster_kernel(variant):
         tris       : (T, 3) int32;  tri_colour : (T, 6) float32 D and S;  tri_mat : (T,) int32
         materials  : (M, shading.MAT_SIZE) float64 material rows
         colour     : (H, W, 3) float32 samples, written (a bytes_out variant: the uint8
-                     image, its pixels written as resolve.byte_of resolves a sample)
+                     image, each pixel written by resolve.pixel_byte)
         depth      : (H, W) float64 (unused without ZBUF)
         clear      : clear each band's rows first (else draw over what the buffers hold)
         background : (3,) float64, the colour the rows are cleared to
@@ -850,7 +850,7 @@ def raster_kernel(variant):
                             and tex_table[tex_id, textures.TEX_FILTER]
                             == textures.FILTER_TRILINEAR)
                 tex_by_span = (TEXTURED and tex_kind == TEX_IMAGE
-                            and textures.span_sampled(levels, tex_table, tex_id))
+                               and textures.span_sampled(levels, tex_table, tex_id))
                 spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if SPEC_MAP else TEX_NONE
                 spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
                 nm_kind, nm_id, bm_kind, bm_id = _map_kinds(mat, NORMAL_MAP, BUMP_MAP)
