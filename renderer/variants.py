@@ -252,6 +252,7 @@ def variant_for(scene, outputs=None):
     perspective = scene.camera.projection != "orthographic"   # perspective or opencv
     specular = any(obj.material.specular.max() > 0
                    for obj, mode in zip(scene.objects, modes) if mode == PHONG)
+    blend = any(getattr(obj.material, "transparent", False) for obj in scene.objects)
     textured = specmap = normal = bump = tangent = lod = False
     images = procedural = False
     for obj, mode, pixel in zip(scene.objects, modes, per_pixel):
@@ -292,21 +293,20 @@ def variant_for(scene, outputs=None):
         srgb=scene.image.color_space == "srgb",
         reinhard=scene.image.tonemap == "reinhard",
         exposed=scene.image.exposure != 0.0,
-        blend=any(getattr(obj.material, "transparent", False) for obj in scene.objects),
+        blend=blend,
         alpha_test=any(getattr(obj.material, "alpha_cutoff", None) is not None
                        for obj in scene.objects),
         alpha_map=any(getattr(obj.material, "alpha_map", False) for obj in scene.objects),
         has_shadow=shadow,
-        bytes_out=writes_bytes(scene, outputs),
+        bytes_out=writes_bytes(scene.render.samples, blend, outputs),
     )
 
 
-def writes_bytes(scene, outputs=None):
-    """Whether the raster kernel can write ``scene``'s 8-bit pixels itself (Variant's
+def writes_bytes(samples, blend, outputs=None):
+    """Whether the raster kernel can write a scene's 8-bit pixels itself (Variant's
     bytes_out): one sample a pixel (no box filter to apply after every sample is
     drawn: the colour rule, any colour space, tone map and exposure, is then a function
-    of the pixel's last write), nothing blended (a blend reads the float colour under
-    it) and no output beyond colour (the linear and alpha outputs read the samples)."""
-    transparent = any(getattr(obj.material, "transparent", False) for obj in scene.objects)
-    return (scene.render.samples == 1 and not transparent
-            and not (set(outputs or ()) - {"color"}))
+    of the pixel's last write), nothing blended (``blend``: a blend reads the float
+    colour under it) and no output beyond colour (the linear and alpha outputs read the
+    samples)."""
+    return samples == 1 and not blend and not (set(outputs or ()) - {"color"})
