@@ -508,8 +508,7 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
     colour = image if variant.bytes_out else ws.empty("colour", (bh, bw, 3), sample_dtype)
     depth = ws.empty("depth", (bh, bw)) if variant.zbuffer else np.zeros((1, 1))
     background = np.asarray(scene.image.background, dtype=np.float64)
-    rule = resolve.pixel_rule(variant.maps_colour, variant.srgb, variant.reinhard,
-                              scene.image.exposure)
+    rule = resolve.pixel_rule(variant.srgb, variant.reinhard, scene.image.exposure)
     t2 = time.perf_counter()
 
     n_bands = band_start.shape[0] - 1

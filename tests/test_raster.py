@@ -525,10 +525,10 @@ def test_resolve_single_sample_boundaries():
 
 RULES = {   # resolve.pixel_rule arguments: version 1's, and version 2's colour steps
     "version 1": dict(),
-    "srgb": dict(maps_colour=True, srgb=True),
-    "reinhard, exposure -1": dict(maps_colour=True, reinhard=True, exposure=-1.0),
-    "srgb, reinhard, exposure 0.5": dict(maps_colour=True, srgb=True, reinhard=True,
-                                          exposure=0.5),
+    "srgb": dict(srgb=True),
+    "reinhard, exposure -1": dict(reinhard=True, exposure=-1.0),
+    "srgb, reinhard, exposure 0.5": dict(srgb=True, reinhard=True, exposure=0.5),
+    "exposure 1 alone": dict(exposure=1.0),
 }
 
 

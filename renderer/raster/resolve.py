@@ -101,12 +101,14 @@ def byte_of(v):
     return np.uint8(np.floor(255.0 * v + 0.5))
 
 
-def pixel_rule(maps_colour=False, srgb=False, reinhard=False, exposure=0.0):
+def pixel_rule(srgb=False, reinhard=False, exposure=0.0):
     """The colour rule of an image, as the raster kernel of a bytes_out variant takes it
-    (``pixel_byte``): (4,) float64 [version 2 pipeline (0 or 1), 2^exposure, sRGB (0 or
-    1), Reinhard (0 or 1)]. An argument, not a compile-time flag, so that a change of
-    colour space, tone map or exposure never compiles the raster kernel again."""
-    return np.array([float(maps_colour), 2.0 ** exposure, float(srgb), float(reinhard)])
+    (``pixel_byte``): (4,) float64 [version 2 pipeline (0 or 1: any of the three steps
+    asked for, as Variant.maps_colour), 2^exposure, sRGB (0 or 1), Reinhard (0 or 1)].
+    An argument, not a compile-time flag, so that a change of colour space, tone map or
+    exposure never compiles the raster kernel again."""
+    maps = bool(srgb or reinhard or exposure != 0.0)
+    return np.array([float(maps), 2.0 ** exposure, float(srgb), float(reinhard)])
 
 
 @njit(cache=True, forceinline=True)
