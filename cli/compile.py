@@ -106,35 +106,36 @@ def compile_command(scenes, sets, processes):
     variants = compile_order(groups)
     first = variants[0]
     beside = ["--beside"] if processes > 1 else []
-    jobs = [("compile 0", "the shared kernels and the raster kernel of " + ", ".join(
+    first_job = ("compile 0", "the shared kernels and the raster kernel of " + ", ".join(
         Path(p).stem for p in groups[first]), ["--scene", groups[first][0], *options,
-                                               *beside])]
-    total = 0
-    for label, result in _run(jobs, 1):
-        total += result["compiled"]
-        click.echo(f"{label}: {result['compiled']} functions compiled, "
-                   f"{result['seconds']:.1f} s")
-    jobs = []
-    for k, variant in enumerate(variants[1:], 1):
-        if not precompile._cached(scanline.raster_kernel(variant)):
-            jobs.append((f"compile {k}", "the raster kernel of " + ", ".join(
-                Path(p).stem for p in groups[variant]), [json.dumps(list(variant))]))
-    for label, result in _run(jobs, processes):
-        total += result["compiled"]
-        click.echo(f"{label}: {result['compiled']} functions compiled, "
-                   f"{result['seconds']:.1f} s")
+                                               *beside])
+    jobs = [(f"compile {k}", "the raster kernel of " + ", ".join(
+        Path(p).stem for p in groups[variant]), [json.dumps(list(variant))])
+        for k, variant in enumerate(variants[1:], 1)]
     rest = [arg for v in variants[1:] for arg in ("--scene", groups[v][0])]
+
+    def report(finished):
+        compiled = 0
+        for label, result in finished:
+            compiled += result["compiled"]
+            click.echo(f"{label}: {result['compiled']} functions compiled, "
+                       f"{result['seconds']:.1f} s")
+        return compiled
+
+    total = report(_run([first_job], 1))
+    # The other variants' raster kernels, those the first job left uncompiled.
+    jobs = [job for job, variant in zip(jobs, variants[1:])
+            if not precompile._cached(scanline.raster_kernel(variant))]
+    total += report(_run(jobs, processes))
     if rest:
-        for label, result in _run([("compile rest", "the other scenes", rest + options)], 1):
-            total += result["compiled"]
-            click.echo(f"the rest of {len(variants) - 1} variants' kernels: "
-                       f"{result['compiled']} functions compiled, {result['seconds']:.1f} s")
+        total += report(_run([("compile rest", f"the rest of {len(variants) - 1} "
+                               "variants' kernels", rest + options)], 1))
     modules = write_bytecode()
     if modules:
         click.echo(f"bytecode of the package's {modules} Python modules written")
     click.echo(f"compiled {total} functions for {len(paths)} scenes ({len(variants)} "
                f"variants) in {time.perf_counter() - start:.1f} s with up to "
-               f"{min(processes, max(len(jobs), 1 + bool(beside)))} processes")
+               f"{min(processes, max(len(jobs), 2 if beside else 1))} processes")
 
 
 def write_bytecode():
