@@ -102,13 +102,18 @@ def _numba_subpath(folder):
     return f"{os.path.basename(folder)}_{hashlib.sha1(folder.encode()).hexdigest()}"
 
 
+def source_folders():
+    """The package's folders of Python sources (each keeps its own kernels' cache)."""
+    return sorted({path.parent for path in PACKAGE.rglob("*.py")
+                   if "__pycache__" not in path.parts})
+
+
 def _cache_dirs():
     """The folders where Numba keeps this package's cached kernels, and the marker's.
 
     With NUMBA_CACHE_DIR, under it, one folder per source folder; otherwise each source
     folder's __pycache__ and, for a tree Numba cannot write, its user-wide cache."""
-    sources = sorted({path.parent for path in PACKAGE.rglob("*.py")
-                      if "__pycache__" not in path.parts})
+    sources = source_folders()
     user = os.environ.get("NUMBA_CACHE_DIR")
     if user:
         root = Path(user)

@@ -57,6 +57,8 @@ def test_recovering_leaves_other_errors_alone():
 
     with pytest.raises(ValueError, match="not the cache"):
         kernel_cache.recovering(fails)
+
+
 def _seed(cache):
     """Copy the kernels cached in the package's own __pycache__ folders (where this run
     keeps them: the session's `scanline compile` filled them) into ``cache``, laid out
@@ -65,8 +67,8 @@ def _seed(cache):
     import shutil
 
     package = Path(kernel_cache.PACKAGE)
-    for folder in sorted({p.parent for p in package.rglob("*.py")
-                          if "__pycache__" not in p.parts}):
+    cache.mkdir(parents=True, exist_ok=True)
+    for folder in kernel_cache.source_folders():
         files = sorted((folder / "__pycache__").glob("*.nb[ic]"))
         if files:
             into = cache / kernel_cache._numba_subpath(folder)
