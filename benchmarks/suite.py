@@ -503,6 +503,7 @@ def targets(results, startup_result=None, huge_result=None, examples=None):
         gl = (by_name.get(name) or {}).get("gl") or {}
         return by_name[name]["median_s"] / gl["median_s"] if gl.get("median_s") else None
 
+    worst = worst_ratio(examples or [])
     values = {
         "heavy_vs_gl": (ratio("heavy") if "heavy" in by_name else None, "x"),
         "fill_vs_gl": (ratio("fill_textured") if "fill_textured" in by_name else None, "x"),
@@ -513,7 +514,7 @@ def targets(results, startup_result=None, huge_result=None, examples=None):
         "startup_cold": ((startup_result or {}).get("cold_s"), "s"),
         "heavy_memory": ((by_name["heavy"]["peak_rss_mb"] if "heavy" in by_name else None),
                          "MB"),
-        "examples_vs_gl": (worst_ratio(examples or [])[0], "x"),
+        "examples_vs_gl": (worst[0], "x"),
         "huge_memory": (((huge_result or {}).get("peak_rss_mb")
                          if (huge_result or {}).get("status") == "ok" else None), "MB"),
     }
@@ -523,7 +524,7 @@ def targets(results, startup_result=None, huge_result=None, examples=None):
         out.append({"key": key, "text": text, "value": value, "unit": unit,
                     "met": None if value is None else bool(test(value))})
         if key == "examples_vs_gl" and value is not None:
-            out[-1]["scene"] = worst_ratio(examples)[1]
+            out[-1]["scene"] = worst[1]
     return out
 
 
