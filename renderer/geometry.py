@@ -13,13 +13,14 @@ Frustum culling uses the real view volume: a triangle whose three vertices lie o
 of its six planes is dropped.
 """
 import functools
+import math
 
 import numpy as np
 from numba import njit
 
 from . import shading, threadpool, variants
 from .shading import MAT_DIFFUSE, MAT_MODE, FLAT, GOURAUD, MATCAP, PHONG, PHONG_MAP, UNLIT
-from .tolerances import GUARD_BAND
+from .tolerances import GUARD_BAND, MIN_NORMAL_LENGTH
 
 # Culling modes.
 CULL_NONE, CULL_BACK, CULL_FRONT = 0, 1, 2
@@ -125,18 +126,7 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
             out[i, uv + 1] = uvs[i, 1]
         if obj >= 0:
             out[i, obj], out[i, obj + 1], out[i, obj + 2] = opos[i, 0], opos[i, 1], opos[i, 2]
-        if mode == GOURAUD and col_d >= 0:
-            px, py, pz = pos[i, 0], pos[i, 1], pos[i, 2]
-            nx, ny, nz = shading.normalize3(nrm[i, 0], nrm[i, 1], nrm[i, 2])
-            vx, vy, vz = shading.view_vector(px, py, pz, eye, view_dir, ortho)
-            dr, dg, db, sr, sg, sb = shading.light_terms(
-                px, py, pz, nx, ny, nz, vx, vy, vz, mat, ambient, dirlights, ptlights, shadow)
-            if col_s >= 0:
-                out[i, col_d], out[i, col_d + 1], out[i, col_d + 2] = dr, dg, db
-                out[i, col_s], out[i, col_s + 1], out[i, col_s + 2] = sr, sg, sb
-            else:
-                out[i, col_d], out[i, col_d + 1], out[i, col_d + 2] = dr + sr, dg + sg, db + sb
-        elif (mode == PHONG or mode == PHONG_MAP or mode == MATCAP) and normal >= 0:
+        if (mode == PHONG or mode == PHONG_MAP or mode == MATCAP) and normal >= 0:
             nx, ny, nz = shading.normalize3(nrm[i, 0], nrm[i, 1], nrm[i, 2])
             out[i, normal], out[i, normal + 1], out[i, normal + 2] = nx, ny, nz
             if wpos >= 0:
@@ -144,6 +134,88 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
             if tangent >= 0:
                 for k in range(4):
                     out[i, tangent + k] = tangents[i, k]
+    if col_d < 0:
+        return
+    # Gouraud vertices are lit a block at a time by shading.light_span, the raster
+    # kernel's lighting of a long span (light_terms' operations in its order, so the same
+    # bits), which LLVM vectorises: one run of vertices of one material at a time.
+    table = np.empty((_LIT_ROWS, _LIT_BLOCK))
+    start = lo
+    while start < hi:
+        last = vert_mat[start]
+        end = start + 1
+        while end < hi and vert_mat[end] == last:
+            end += 1
+        mat = materials[last]
+        if int(mat[MAT_MODE]) == GOURAUD:
+            for first in range(start, end, _LIT_BLOCK):
+                n = min(_LIT_BLOCK, end - first)
+                _light_vertices(pos, nrm, first, n, table, mat, eye, view_dir, ortho,
+                                ambient, dirlights, ptlights, col_d, col_s, out, shadow)
+        start = end
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def _unit_rows(table, row, n):
+    """Rows row..row + 2 of ``table`` made unit length column by column, as
+    shading.normalize3 makes a vector (a branch-free loop: LLVM vectorises it)."""
+    for k in range(n):
+        x = table[row, k]
+        y = table[row + 1, k]
+        z = table[row + 2, k]
+        length = math.sqrt(x * x + y * y + z * z)
+        inv = 1.0 / length
+        small = length < MIN_NORMAL_LENGTH
+        table[row, k] = 0.0 if small else x * inv
+        table[row + 1, k] = 0.0 if small else y * inv
+        table[row + 2, k] = 0.0 if small else z * inv
+
+
+# The table of _light_vertices: rows of a block of vertices (see shading.light_span).
+_LIT_BLOCK = 64
+_LIT_N, _LIT_P, _LIT_V, _LIT_D, _LIT_T, _LIT_S = 0, 3, 6, 9, 15, 19
+_LIT_ROWS = 20
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def _light_vertices(pos, nrm, first, n, table, mat, eye, view_dir, ortho, ambient,
+                    dirlights, ptlights, col_d, col_s, out, shadow):
+    """The lit colour of the Gouraud vertices first..first + n - 1 (one material,
+    ``mat``) into ``out``'s colour slots: the unit normal, the position and the unit
+    view vector into ``table``'s rows (as shading.normalize3 and view_vector make
+    them), then shading.light_span."""
+    for k in range(n):
+        i = first + k
+        table[_LIT_N, k] = nrm[i, 0]
+        table[_LIT_N + 1, k] = nrm[i, 1]
+        table[_LIT_N + 2, k] = nrm[i, 2]
+        table[_LIT_P, k] = pos[i, 0]
+        table[_LIT_P + 1, k] = pos[i, 1]
+        table[_LIT_P + 2, k] = pos[i, 2]
+    _unit_rows(table, _LIT_N, n)
+    if ortho:
+        for k in range(n):
+            table[_LIT_V, k] = view_dir[0]
+            table[_LIT_V + 1, k] = view_dir[1]
+            table[_LIT_V + 2, k] = view_dir[2]
+    else:
+        ex, ey, ez = eye[0], eye[1], eye[2]
+        for k in range(n):
+            table[_LIT_V, k] = ex - table[_LIT_P, k]
+            table[_LIT_V + 1, k] = ey - table[_LIT_P + 1, k]
+            table[_LIT_V + 2, k] = ez - table[_LIT_P + 2, k]
+        _unit_rows(table, _LIT_V, n)
+    shading.light_span(table, n, _LIT_N, _LIT_P, _LIT_V, _LIT_D, _LIT_T, mat, ambient,
+                       dirlights, ptlights, True, shadow, _LIT_S)
+    for k in range(n):
+        i = first + k
+        dr, dg, db = table[_LIT_D, k], table[_LIT_D + 1, k], table[_LIT_D + 2, k]
+        sr, sg, sb = table[_LIT_D + 3, k], table[_LIT_D + 4, k], table[_LIT_D + 5, k]
+        if col_s >= 0:
+            out[i, col_d], out[i, col_d + 1], out[i, col_d + 2] = dr, dg, db
+            out[i, col_s], out[i, col_s + 1], out[i, col_s + 2] = sr, sg, sb
+        else:
+            out[i, col_d], out[i, col_d + 1], out[i, col_d + 2] = dr + sr, dg + sg, db + sb
 
 
 @njit(cache=True)

@@ -1,4 +1,6 @@
 """The geometry stage: clipping in clip space, frustum and backface culling, to_screen."""
+import math
+
 import numpy as np
 import pytest
 
@@ -416,3 +418,64 @@ def test_vertex_codes_are_the_outcodes():
     front = clip[:, 3] > 0
     np.testing.assert_array_equal(ndc[front], clip[front, :2] / clip[front, 3:])
     assert np.all(ndc[~front] == 0)
+
+
+def unit_as_normalize3(vec):
+    """shading.normalize3's operations in its order, in Python floats."""
+    x, y, z = (float(c) for c in vec)
+    length = math.sqrt(x * x + y * y + z * z)
+    if length < 1e-20:
+        return 0.0, 0.0, 0.0
+    inv = 1.0 / length
+    return x * inv, y * inv, z * inv
+
+
+@pytest.mark.parametrize("ortho", [False, True])
+@pytest.mark.parametrize("split", [False, True])
+def test_gouraud_vertices_are_lit_as_light_terms_lights_them(ortho, split):
+    """vertex_attributes lights Gouraud vertices a block at a time (shading.light_span,
+    vectorised): each vertex's colour is light_terms' to the bit, across blocks and runs
+    of materials (a Phong run between two Gouraud runs of other materials), a zero
+    normal, a vertex at a point light, and a share [lo, hi) that starts mid-block."""
+    from test_shading import material_row, unit
+    rng = np.random.default_rng(7 + 2 * ortho + split)
+    nv = 300
+    pos = rng.normal(size=(nv, 3)) * 2
+    nrm = rng.normal(size=(nv, 3))
+    nrm[17] = 0.0                                   # no normal
+    uvs = np.zeros((nv, 2))
+    tans = np.zeros((nv, 4))
+    opos = np.zeros((nv, 3))
+    vert_mat = np.zeros(nv, np.int32)
+    vert_mat[100:150] = 1                           # a Phong run
+    vert_mat[150:] = 2
+    materials = np.array([
+        material_row(rng.uniform(0, 1, 3), rng.uniform(0, 1, 3), [0.6] * 3, 24.0,
+                     mode=shading.GOURAUD),
+        material_row([0.5] * 3, [0.5] * 3, [0.5] * 3, 8.0, mode=shading.PHONG),
+        material_row(rng.uniform(0, 1, 3), rng.uniform(0, 1, 3), [0.3, 0.2, 0.1], 7.5,
+                     mode=shading.GOURAUD)])
+    ambient = rng.uniform(0, 0.3, 3)
+    dirl = np.array([[*unit(rng.normal(size=3)), *rng.uniform(0, 1, 3)] for _ in range(2)])
+    ptl = np.array([[*(rng.normal(size=3) * 2), *rng.uniform(0, 1, 3),
+                     *rng.uniform(0.1, 1, 3)]])
+    pos[40] = ptl[0, :3]                            # the light at the vertex
+    eye = np.array([0.5, 4.0, 6.0])
+    view_dir = unit([0.1, 0.6, 0.8])
+    col_d, col_s, size = (0, 3, 6) if split else (0, -1, 3)
+    out = np.full((nv, size), np.nan)
+    lo, hi = 9, nv
+    geometry.vertex_attributes(pos, nrm, uvs, tans, opos, vert_mat, materials, eye,
+                               view_dir, ortho, ambient, dirl, ptl, col_d, col_s, -1, -1,
+                               -1, -1, -1, lo, hi, out)
+    assert np.isnan(out[:lo]).all()
+    for i in range(lo, hi):
+        if vert_mat[i] == 1:
+            np.testing.assert_array_equal(out[i], 0.0)   # Phong: nothing to interpolate here
+            continue
+        n = unit_as_normalize3(nrm[i])
+        v = view_dir if ortho else unit_as_normalize3(eye - pos[i])
+        d_s = np.array(shading.light_terms(*pos[i], *n, *v, materials[vert_mat[i]], ambient,
+                                           dirl, ptl))
+        want = d_s if split else d_s[:3] + d_s[3:]
+        np.testing.assert_array_equal(out[i], want, err_msg=f"vertex {i}")
