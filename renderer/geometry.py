@@ -34,6 +34,13 @@ STAT_NAMES = ("triangles in", "frustum culled", "backface culled", "clipped",
 
 _MAX_POLY = 16  # a triangle clipped by 6 planes has at most 9 vertices
 
+# UNSIGNED_INDICES: the hot loops index with unsigned integers (``range(np.uint64(lo),
+# ...)``, ``np.uint64(faces[f, 0])``) where the index is known to be in range (a mesh's
+# face indices are checked when it is loaded). Numba wraps a signed index that is
+# negative (``a[-1]``), which costs every signed gather a test and an add that LLVM
+# cannot remove when the loop starts at an argument: classify_faces is 1.6 times
+# faster without them, project_and_code 1.15. The same values either way.
+
 
 @njit(cache=True, forceinline=True)
 def _plane_distance(x, y, z, w, k, g):
@@ -114,7 +121,7 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
     # updates the table's reference count, which the threads would contend for.
     last = vert_mat[lo] if hi > lo else 0
     mat = materials[last]
-    for i in range(lo, hi):
+    for i in range(np.uint64(lo), np.uint64(hi)):   # unsigned: see UNSIGNED_INDICES
         for k in range(size):
             out[i, k] = 0.0
         if vert_mat[i] != last:
@@ -185,7 +192,7 @@ def _light_vertices(pos, nrm, first, n, table, mat, eye, view_dir, ortho, ambien
     view vector into ``table``'s rows (as shading.normalize3 and view_vector make
     them), then shading.light_span."""
     for k in range(n):
-        i = first + k
+        i = np.uint64(first + k)
         table[_LIT_N, k] = nrm[i, 0]
         table[_LIT_N + 1, k] = nrm[i, 1]
         table[_LIT_N + 2, k] = nrm[i, 2]
@@ -208,7 +215,7 @@ def _light_vertices(pos, nrm, first, n, table, mat, eye, view_dir, ortho, ambien
     shading.light_span(table, n, _LIT_N, _LIT_P, _LIT_V, _LIT_D, _LIT_T, mat, ambient,
                        dirlights, ptlights, True, shadow, _LIT_S)
     for k in range(n):
-        i = first + k
+        i = np.uint64(first + k)
         dr, dg, db = table[_LIT_D, k], table[_LIT_D + 1, k], table[_LIT_D + 2, k]
         sr, sg, sb = table[_LIT_D + 3, k], table[_LIT_D + 4, k], table[_LIT_D + 5, k]
         if col_s >= 0:
@@ -297,7 +304,7 @@ def _store_code(x, y, z, w, i, codes, ndc):
 def project_and_code(pos, mvp, lo, hi, clip, codes, ndc):
     """project_vertices then vertex_codes, one vertex at a time in registers (one pass
     over memory, the same numbers)."""
-    for i in range(lo, hi):
+    for i in range(np.uint64(lo), np.uint64(hi)):   # unsigned: see UNSIGNED_INDICES
         px, py, pz = pos[i, 0], pos[i, 1], pos[i, 2]
         x = mvp[0, 0] * px + mvp[0, 1] * py + mvp[0, 2] * pz + mvp[0, 3]
         y = mvp[1, 0] * px + mvp[1, 1] * py + mvp[1, 2] * pz + mvp[1, 3]
@@ -329,8 +336,8 @@ def classify_faces(faces, codes, ndc, cull, lo, hi, cls, counts):
     of counts share a cache line, and an increment per face there would bounce it
     between the cores (it made this pass twice as slow per face on two threads)."""
     n_frustum = n_clip = n_degenerate = n_backface = n_keep = 0
-    for f in range(lo, hi):
-        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    for f in range(np.uint64(lo), np.uint64(hi)):   # unsigned: see UNSIGNED_INDICES
+        i0, i1, i2 = np.uint64(faces[f, 0]), np.uint64(faces[f, 1]), np.uint64(faces[f, 2])
         c0, c1, c2 = codes[i0], codes[i1], codes[i2]
         cls[f] = 0
         if (c0 & c1 & c2 & FRUSTUM_BITS) != 0:
@@ -384,8 +391,8 @@ def emit_kernel(flags):
         t_first, k_first = nt, nk
         # Counted in locals, added to ``stats`` once (see classify_faces).
         n_away = n_degenerate = n_backface = n_made = 0
-        for oi in range(lo, hi):
-            f = order[oi]
+        for oi in range(np.uint64(lo), np.uint64(hi)):   # unsigned: see UNSIGNED_INDICES
+            f = np.uint64(order[oi])
             kind = cls[f]
             if kind == 0:
                 continue
@@ -671,7 +678,7 @@ def screen_vertices(clip, attrs, width, height, perspective_correct, lo, hi, scr
     """to_screen for the rows [lo, hi), into ``screen`` and ``sattrs`` (same formulas,
     same rounding)."""
     na = attrs.shape[1]
-    for i in range(lo, hi):
+    for i in range(np.uint64(lo), np.uint64(hi)):   # unsigned: see UNSIGNED_INDICES
         w = clip[i, 3]
         if w > 0.0:
             q = 1.0 / w

@@ -56,9 +56,11 @@ def bin_triangles(screen, tris, height, pool=None, parts=1, empty=None):
 def band_spans(screen, tris, height, lo, hi, first, last):
     """first[t], last[t]: the first and last band that the scanlines of triangle t reach
     (last < first when it covers no scanline), for t in [lo, hi)."""
-    for t in range(lo, hi):
-        y_min = min(screen[tris[t, 0], 1], screen[tris[t, 1], 1], screen[tris[t, 2], 1])
-        y_max = max(screen[tris[t, 0], 1], screen[tris[t, 1], 1], screen[tris[t, 2], 1])
+    # Unsigned indices (see geometry.UNSIGNED_INDICES): no negative-index wrap.
+    for t in range(np.uint64(lo), np.uint64(hi)):
+        a, b, c = np.uint64(tris[t, 0]), np.uint64(tris[t, 1]), np.uint64(tris[t, 2])
+        y_min = min(screen[a, 1], screen[b, 1], screen[c, 1])
+        y_max = max(screen[a, 1], screen[b, 1], screen[c, 1])
         r0 = max(int(math.ceil(y_min - 0.5)), 0)
         r1 = min(int(math.ceil(y_max - 0.5)), height)  # exclusive
         if r0 >= r1:

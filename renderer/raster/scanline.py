@@ -821,8 +821,10 @@ def raster_kernel(variant):
             y1 = min(y0 + BAND_ROWS, height)
             for s in range(band_start[b], band_start[b + 1]):
                 # -------- triangle setup
-                t = band_tris[s]
-                i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
+                # Unsigned indices: no negative-index wrap on every gather (see
+                # geometry.UNSIGNED_INDICES); the bins and faces are in range.
+                t = np.uint64(band_tris[s])
+                i0, i1, i2 = np.uint64(tris[t, 0]), np.uint64(tris[t, 1]), np.uint64(tris[t, 2])
                 ia, ib, ic = sort_by_y(i0, screen[i0, 1], i1, screen[i1, 1], i2,
                                        screen[i2, 1])
                 ax, ay = screen[ia, 0], screen[ia, 1]
