@@ -398,9 +398,10 @@ def _render_once(scene, threads, stats, sample_dtype, wanted=None):
     t0 = time.perf_counter()
     width, height = scene.image.width, scene.image.height
     variant = variants.variant_for(scene, wanted)
-    if sample_dtype is None:
+    keep_samples = sample_dtype is not None
+    if not keep_samples:
         sample_dtype = np.dtype(SAMPLE_DTYPE)
-    else:   # a sample buffer asked for: kept, and resolved
+    else:   # a sample buffer asked for: kept whole, and resolved
         sample_dtype = np.dtype(sample_dtype)
         variant = variant._replace(bytes_out=False)
     cam = scene.camera
@@ -416,7 +417,8 @@ def _render_once(scene, threads, stats, sample_dtype, wanted=None):
         image, counters, counts, seconds = _render(scene, variant, view, proj, eye,
                                                    view_dir, ortho, ambient, dirlights,
                                                    ptlights, materials, threads, pool, t0,
-                                                   sample_dtype, ws, wanted, extra)
+                                                   sample_dtype, ws, wanted, extra,
+                                                   keep_samples)
     if stats is not None:
         names = geometry.STAT_NAMES
         stats.counts.update({names[k]: int(counters[k]) for k in range(len(names))})
@@ -430,10 +432,13 @@ def _render_once(scene, threads, stats, sample_dtype, wanted=None):
 
 
 def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights, ptlights,
-            materials, threads, pool, t0, sample_dtype, ws, names=None, extra=None):
+            materials, threads, pool, t0, sample_dtype, ws, names=None, extra=None,
+            keep_samples=False):
     """The stages of render: (image, geometry counters, raster counts, seconds). The
     scratch arrays come from workspace ``ws``; the image is a new array. The outputs in
-    ``names`` other than color go into the dict ``extra`` (renderer/outputs.py)."""
+    ``names`` other than color go into the dict ``extra`` (renderer/outputs.py).
+    ``keep_samples``: the caller reads the whole sample buffer (through the resolve: the
+    stability suite), so it is not drawn band by band into band buffers."""
     s = scene.render.samples
     width, height = scene.image.width, scene.image.height
     bw, bh = width * s, height * s
@@ -503,16 +508,37 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
 
     band_start, band_tris = bands.bin_triangles(screen, tris, bh, pool, threads, ws.empty)
     image = np.empty((height, width, 3), np.uint8)
+    n_bands = band_start.shape[0] - 1
+    workers = max(1, min(threads, n_bands))
+    # Where each band's pixel rows lie in that band alone (s divides its rows), a
+    # thread resolves its bands as soon as it has drawn them, while their samples are
+    # still in its cache; otherwise the rows are resolved after every band is drawn.
+    fused = BAND_ROWS % s == 0 and not variant.bytes_out
+    # Band buffers: resolved band by band, and with nothing reading the samples after
+    # (no output beyond colour, no caller asking for them), each thread draws its bands
+    # into buffers of one band's rows, its own, that stay in its cache from the clear to
+    # the resolve; the whole sample buffers of a supersampled 1920x1080 image are 660 MB
+    # of memory traffic a frame (float32 RGB and float64 depth, 16 samples a pixel).
+    banded = fused and not keep_samples and not (names and set(names) - {"color"})
     # Cleared band by band in the threads: the samples, or the image itself where the
     # kernel writes it (bytes_out: one sample a pixel, resolved as it is written).
-    colour = image if variant.bytes_out else ws.empty("colour", (bh, bw, 3), sample_dtype)
-    depth = ws.empty("depth", (bh, bw)) if variant.zbuffer else np.zeros((1, 1))
+    if variant.bytes_out:
+        colour = image
+    elif banded:
+        colour = [ws.empty(f"colour band {k}", (min(BAND_ROWS, bh), bw, 3), sample_dtype)
+                  for k in range(workers)]
+    else:
+        colour = ws.empty("colour", (bh, bw, 3), sample_dtype)
+    if not variant.zbuffer:
+        depth = np.zeros((1, 1))
+    elif banded:
+        depth = [ws.empty(f"depth band {k}", (min(BAND_ROWS, bh), bw)) for k in range(workers)]
+    else:
+        depth = ws.empty("depth", (bh, bw))
     background = np.asarray(scene.image.background, dtype=np.float64)
     rule = resolve.pixel_rule(variant.srgb, variant.reinhard, scene.image.exposure)
     t2 = time.perf_counter()
 
-    n_bands = band_start.shape[0] - 1
-    workers = max(1, min(threads, n_bands))
     counts = np.zeros((workers, 2), np.int64)
     precompile.wait(variant)   # a child compiling this kernel (see precompile.py), if any
     kernel = scanline.raster_kernel(variant)
@@ -522,35 +548,40 @@ def _render(scene, variant, view, proj, eye, view_dir, ortho, ambient, dirlights
         mapped = resolve.mapped_kernel(variant.srgb, variant.reinhard)
         exposure_scale = 2.0 ** scene.image.exposure
 
-    def output(j0, j1):
+    def output(j0, j1, samples=None):
+        """Resolve the pixel rows [j0, j1) from the sample buffer, or from ``samples``,
+        a band buffer holding those rows' samples from its first row."""
+        source, out, a, b = ((colour, image, j0, j1) if samples is None
+                             else (samples, image[j0:j1], 0, j1 - j0))
         if variant.maps_colour:
-            mapped(colour, s, exposure_scale, image, j0, j1)
+            mapped(source, s, exposure_scale, out, a, b)
         else:
-            resolve.resolve_rows(colour, s, image, j0, j1)
+            resolve.resolve_rows(source, s, out, a, b)
 
-    # Where each band's pixel rows lie in that band alone (s divides its rows), a
-    # thread resolves its bands as soon as it has drawn them, while their samples are
-    # still in its cache; otherwise the rows are resolved after every band is drawn.
-    fused = BAND_ROWS % s == 0 and not variant.bytes_out
     rows_per_band = BAND_ROWS // s
     resolve_seconds = [0.0] * workers
 
     def draw(k):
-        # A few bands a call, so that an interrupt (Ctrl-C, SIGTERM: the main thread sets
-        # ``stop``) ends the raster stage within a few bands' time, not at its end.
+        # A few bands a call (band buffers: one), so that an interrupt (Ctrl-C, SIGTERM:
+        # the main thread sets ``stop``) ends the raster stage within a few bands' time,
+        # not at its end.
         own = np.arange(k, n_bands, workers, dtype=np.int64)
-        for first in range(0, own.shape[0], BANDS_PER_CALL):
+        step = 1 if banded else BANDS_PER_CALL
+        samples, zbuf = (colour[k], depth[k] if variant.zbuffer else depth) if banded \
+            else (colour, depth)
+        for first in range(0, own.shape[0], step):
             if stop.is_set():
                 return
-            chunk = own[first:first + BANDS_PER_CALL]
+            chunk = own[first:first + step]
             kernel(chunk, band_start, band_tris, screen, sattrs,
-                   tris, tri_colour, tri_mat, materials, colour, depth, True, background,
-                   rule, eye, view_dir, ortho, view_rot, ambient, dirlights, ptlights,
-                   *pack.arrays, proc, counts[k], *shadow_tables)
+                   tris, tri_colour, tri_mat, materials, samples, zbuf, bh, True,
+                   background, rule, eye, view_dir, ortho, view_rot, ambient, dirlights,
+                   ptlights, *pack.arrays, proc, counts[k], *shadow_tables)
             if fused:
                 ts = time.perf_counter()
                 for b in chunk.tolist():
-                    output(b * rows_per_band, min((b + 1) * rows_per_band, height))
+                    output(b * rows_per_band, min((b + 1) * rows_per_band, height),
+                           samples if banded else None)
                 resolve_seconds[k] += time.perf_counter() - ts
 
     def output_share(k):

@@ -67,7 +67,8 @@ def draw(xy, tris, width, height, *, z=None, colours=None, zbuf=False, persp=Tru
     kernel = scanline.raster_kernel(variant)
     no_textures = textures.pack([]).arrays
     kernel(order, start, lists, screen, sattrs, tris, tri_colour, np.zeros(nt, np.int32),
-           material_rows(mode), buffer, depth, False, np.zeros(3), np.zeros(4), np.zeros(3),
+           material_rows(mode), buffer, depth, buffer.shape[0], False, np.zeros(3),
+           np.zeros(4), np.zeros(3),
            np.array([0.0, 0.0, 1.0]), False,
            np.identity(3), np.zeros(3), np.zeros((0, 6)), np.zeros((0, 9)), *no_textures,
            np.zeros((0, procedural.PARAMS_SIZE)), counts, *shadows.empty_tables())
@@ -578,6 +579,32 @@ def test_the_kernels_own_pixels_are_the_resolve_of_the_sample_buffer(name, sets)
     assert len(np.unique(resolved.reshape(-1, 3), axis=0)) > 20      # a real picture
     for threads in (1, 2):
         np.testing.assert_array_equal(pipeline.render(scene, threads=threads), resolved)
+
+
+@pytest.mark.parametrize("name, sets", [
+    ("supersampling", []),                                   # 4 x 4 samples, z-buffered
+    ("supersampling", ["render.samples=2", "image.height=37"]),  # a short last band
+    ("supersampling", ["render.samples=4", "image.color_space=srgb"]),   # mapped colour
+    ("painter", ["render.samples=2"]),                       # no z-buffer
+    ("transparency_glass", []),                              # blended: one sample
+    ("transparency_glass", ["render.samples=2", "image.tonemap=reinhard"]),
+])
+def test_band_buffers_give_the_pixels_of_the_whole_sample_buffer(name, sets):
+    """Resolved band by band with nothing else reading the samples, the threads draw
+    into band buffers of their own (pipeline._render, ``banded``); the same scene drawn
+    into the whole sample buffer (asked for with sample_dtype) gives the same bits, at
+    1 and 2 threads."""
+    import renderer
+
+    path = ROOT / "scenes" / f"{name}.yaml"
+    scene = renderer.load_scene(path, ["image.width=160", "image.height=120", *sets])
+    variant = variants.variant_for(scene)
+    assert not variant.bytes_out
+    assert BAND_ROWS % scene.render.samples == 0       # resolved band by band
+    whole = pipeline.render(scene, threads=2, sample_dtype=np.float32)
+    assert len(np.unique(whole.reshape(-1, 3), axis=0)) > 20      # a real picture
+    for threads in (1, 2):
+        np.testing.assert_array_equal(pipeline.render(scene, threads=threads), whole)
 
 
 @pytest.mark.parametrize("s", [1, 2, 3, 4])

@@ -755,7 +755,8 @@ def raster_kernel(variant):
     S_ROWS = R.size
 
     def raster_bands(bands, band_start, band_tris, screen, sattrs, tris, tri_colour,
-                     tri_mat, materials, colour, depth, clear, background, pixel_rule, eye,
+                     tri_mat, materials, colour, depth, rows, clear, background, pixel_rule,
+                     eye,
                      view_dir, ortho, view_rot, ambient, dirlights, ptlights, texels, levels,
                      tex_table, tex_scales, proc, counts, shadow_lights, shadow_faces,
                      shadow_texels):
@@ -772,6 +773,10 @@ def raster_kernel(variant):
         colour     : (H, W, 3) float32 samples, written (a bytes_out variant: the uint8
                      image, each pixel written by resolve.pixel_byte)
         depth      : (H, W) float64 (unused without ZBUF)
+        rows       : H, the rows of samples; colour and depth hold all of them, or (with
+                     fewer rows: BAND_ROWS) the rows of the one band being drawn, band
+                     b's row y at row y - b * BAND_ROWS (see pipeline._render: band
+                     buffers, which stay in the core's cache until they are resolved)
         clear      : clear each band's rows first (else draw over what the buffers hold)
         background : (3,) float64, the colour the rows are cleared to
         pixel_rule : (4,) float64 resolve.pixel_rule of the image: how a bytes_out
@@ -787,7 +792,8 @@ def raster_kernel(variant):
         The signature stays flat (the pipeline, renderer/precompile.py and the tests call
         it so); see the module docstring for the bundles built here.
         """
-        height = colour.shape[0]
+        height = rows
+        banded = colour.shape[0] < rows   # band buffers (see ``rows``)
         width = colour.shape[1]
         dflat = depth.reshape(-1)
         # Shadows: the tables the lighting calls take, or None (pruned at compile time).
@@ -816,9 +822,10 @@ def raster_kernel(variant):
             bg_r, bg_g, bg_b = background[0], background[1], background[2]
         for b in bands:
             if clear:
-                clear_band(b, colour, depth, bg_r, bg_g, bg_b, ZBUF)
+                clear_band(0 if banded else b, colour, depth, bg_r, bg_g, bg_b, ZBUF)
             y0 = b * BAND_ROWS
             y1 = min(y0 + BAND_ROWS, height)
+            base = y0 if banded else 0   # the buffers' first row
             for s in range(band_start[b], band_start[b + 1]):
                 # -------- triangle setup
                 # Unsigned indices: no negative-index wrap on every gather (see
@@ -931,6 +938,7 @@ def raster_kernel(variant):
                         rpx, rpy, rqx, rqy = ax, ay, cx, cy
                     x_ac += s_ac
                     yc = j + 0.5
+                    jb = j - base   # the row in the buffers
                     i_first, i_end = span_ends(xl, xr, lpx, lpy, lqx, lqy, rpx, rpy, rqx,
                                                rqy, yc, ax, width)
                     if i_first >= i_end:
@@ -949,7 +957,7 @@ def raster_kernel(variant):
                         c_next = c_first + n
                         fragments += n
                         long_span = n >= _SPAN_VECTOR_MIN
-                        d0 = j * width + c_first
+                        d0 = jb * width + c_first
                         if long_span:
                             interpolate_span(span, R, V, n, c_first, ax, ZBUF, dflat, d0, vis,
                                              interp, lo, hi, need_w, has_uv, lit, view,
@@ -1130,19 +1138,19 @@ def raster_kernel(variant):
                                 # dst = opacity src + (1 - opacity) dst, in linear colour
                                 # (unclamped: the resolve stage clamps), per sample.
                                 keep = 1.0 - op
-                                colour[j, i, 0] = op * (dr + sr) + keep * colour[j, i, 0]
-                                colour[j, i, 1] = op * (dg + sg) + keep * colour[j, i, 1]
-                                colour[j, i, 2] = op * (db + sb) + keep * colour[j, i, 2]
+                                colour[jb, i, 0] = op * (dr + sr) + keep * colour[jb, i, 0]
+                                colour[jb, i, 1] = op * (dg + sg) + keep * colour[jb, i, 1]
+                                colour[jb, i, 2] = op * (db + sb) + keep * colour[jb, i, 2]
                             elif BYTES:
                                 # The pixel as the resolve would write it from the
                                 # float32 sample: the last write is the pixel's.
-                                colour[j, i, 0] = resolve.pixel_byte(dr + sr, rule)
-                                colour[j, i, 1] = resolve.pixel_byte(dg + sg, rule)
-                                colour[j, i, 2] = resolve.pixel_byte(db + sb, rule)
+                                colour[jb, i, 0] = resolve.pixel_byte(dr + sr, rule)
+                                colour[jb, i, 1] = resolve.pixel_byte(dg + sg, rule)
+                                colour[jb, i, 2] = resolve.pixel_byte(db + sb, rule)
                             else:
-                                colour[j, i, 0] = dr + sr
-                                colour[j, i, 1] = dg + sg
-                                colour[j, i, 2] = db + sb
+                                colour[jb, i, 0] = dr + sr
+                                colour[jb, i, 1] = dg + sg
+                                colour[jb, i, 2] = db + sb
         counts[COUNT_FRAGMENTS] += fragments
         counts[COUNT_SHADED] += shaded
 

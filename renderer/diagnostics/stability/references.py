@@ -213,6 +213,7 @@ def kernel_draw(screen, tris, width, height, *, colours=None, attrs=None, zbuf=F
         bands=np.arange(start.shape[0] - 1, dtype=np.int64), band_start=start,
         band_tris=lists, screen=screen, sattrs=sattrs, tris=tris, tri_colour=tri_colour,
         tri_mat=np.zeros(nt, np.int32), materials=materials, colour=buffer, depth=depth,
+        rows=buffer.shape[0],
         clear=False, background=np.zeros(3), pixel_rule=np.zeros(4), eye=np.zeros(3), view_dir=np.array([0.0, 0.0, 1.0]), ortho=False,
         view_rot=np.identity(3), ambient=np.zeros(3), dirlights=np.zeros((0, 6)),
         ptlights=np.zeros((0, 9)), texels=texels, levels=levels, tex_table=tex_table,
