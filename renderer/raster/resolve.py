@@ -81,14 +81,14 @@ def resolve_rows(colour, s, out, j0, j1):
     flat_in = colour.reshape(-1)
     flat_out = out.reshape(-1)
     row = np.uint64(colour.shape[1] * 3)
+    tmp, sums = _scratch(s)
     for j in range(j0, j1):
-        o = np.uint64(j * w * 3)
-        for i in range(w):
-            r, g, b = _sample_sums(flat_in, _block(j, i, s, row), row, s, True)
-            flat_out[o] = np.uint8(np.floor(255.0 * (r * scale) + 0.5))
-            flat_out[o + np.uint64(1)] = np.uint8(np.floor(255.0 * (g * scale) + 0.5))
-            flat_out[o + np.uint64(2)] = np.uint8(np.floor(255.0 * (b * scale) + 0.5))
-            o += np.uint64(3)
+        for i0 in range(0, w, RESOLVE_BLOCK):
+            nb = min(RESOLVE_BLOCK, w - i0)
+            _block_sums(flat_in, row, s, j, i0, nb, tmp, sums, True)
+            o = np.uint64((j * w + i0) * 3)
+            for q in range(3 * nb):
+                flat_out[o + np.uint64(q)] = np.uint8(np.floor(255.0 * (sums[q] * scale) + 0.5))
 
 
 @njit(cache=True, forceinline=True)
@@ -126,38 +126,52 @@ def pixel_byte(x, rule):
     return _to_byte(v * scale, srgb, reinhard)
 
 
-@njit(cache=True, forceinline=True)
-def _block(j, i, s, row):
-    """The flat index of the first sample of pixel (j, i), ``row`` floats a sample row."""
-    return np.uint64(j) * np.uint64(s) * row + np.uint64(i) * np.uint64(s) * np.uint64(3)
+#: The box filter runs over this many pixels of a row at a time (see _block_sums): their
+#: s sample rows, as float64, fit in the core's L1 cache (24 kB at s = 4).
+RESOLVE_BLOCK = 64
 
 
 @njit(cache=True, forceinline=True)
-def _sample_sums(flat_in, k, row, s, clamp):
-    """The sums (R, G, B) of the s x s samples from flat index ``k`` on, added row by row
-    and along each row (each channel's sum in the order of the rule's, so the bits do not
-    depend on how the loops are written): with ``clamp`` each sample clamped to [0, 1]
-    (NaN as 0), without it NaN and negative samples as 0 and no upper clamp. The three
-    channels at once, unsigned indices, the clamps as selects: no branch per sample (four
-    times faster than a channel at a time with branches). ``clamp`` is a constant where
-    it is called, so the other rule is compiled away."""
-    r = g = b = 0.0
-    for dj in range(s):
-        q = k + np.uint64(dj) * row
-        for di in range(s):
-            v0 = np.float64(flat_in[q])
-            v1 = np.float64(flat_in[q + np.uint64(1)])
-            v2 = np.float64(flat_in[q + np.uint64(2)])
+def _scratch(s):
+    """The scratch of _block_sums for s x s samples a pixel: (samples, sums)."""
+    return np.empty(s * s * 3 * RESOLVE_BLOCK), np.empty(3 * RESOLVE_BLOCK)
+
+
+@njit(cache=True, forceinline=True)
+def _block_sums(flat_in, row, s, j, i0, nb, tmp, sums, clamp):
+    """sums[3 i + c]: the sum of channel c over the s x s samples of pixel (j, i0 + i),
+    for the nb pixels from i0 (``row`` floats a sample row), added row by row and along
+    each row, the order of the rule's (so the bits do not depend on how the loops are
+    written): with ``clamp`` each sample clamped to [0, 1] (NaN as 0), without it NaN
+    and negative samples as 0 and no upper clamp.
+
+    Two passes: the block's s sample rows converted and clamped into ``tmp`` (runs of
+    contiguous floats, no branches: LLVM vectorises it), then each pixel's sums from
+    ``tmp`` (twice as fast as converting and clamping inside the sums). ``clamp`` is a
+    constant where it is called, so the other rule is compiled away."""
+    count = np.uint64(nb * s * 3)
+    step = np.uint64(s * 3)
+    for dj in range(np.uint64(s)):   # unsigned indices throughout: no negative-index wrap
+        src = (np.uint64(j) * np.uint64(s) + dj) * row + np.uint64(i0) * step
+        dst = dj * count
+        for q in range(count):
+            v = np.float64(flat_in[src + q])
             if clamp:
-                r += min(max(v0, 0.0), 1.0) if v0 == v0 else 0.0
-                g += min(max(v1, 0.0), 1.0) if v1 == v1 else 0.0
-                b += min(max(v2, 0.0), 1.0) if v2 == v2 else 0.0
+                tmp[dst + q] = min(max(v, 0.0), 1.0) if v == v else 0.0
             else:
-                r += v0 if v0 > 0.0 else 0.0          # NaN -> 0 too
-                g += v1 if v1 > 0.0 else 0.0
-                b += v2 if v2 > 0.0 else 0.0
-            q += np.uint64(3)
-    return r, g, b
+                tmp[dst + q] = v if v > 0.0 else 0.0          # NaN -> 0 too
+    for i in range(np.uint64(nb)):
+        r = g = b = 0.0
+        for dj in range(np.uint64(s)):
+            q = dj * count + i * step
+            for di in range(s):
+                r += tmp[q]
+                g += tmp[q + np.uint64(1)]
+                b += tmp[q + np.uint64(2)]
+                q += np.uint64(3)
+        sums[np.uint64(3) * i] = r
+        sums[np.uint64(3) * i + np.uint64(1)] = g
+        sums[np.uint64(3) * i + np.uint64(2)] = b
 
 
 @njit(cache=True, nogil=True)
@@ -176,12 +190,16 @@ def linear_rows(colour, s, out, j0, j1):
     flat_in = colour.reshape(-1)
     row = np.uint64(colour.shape[1] * 3)
     n = s * s
+    w = out.shape[1]
+    tmp, sums = _scratch(s)
     for j in range(j0, j1):
-        for i in range(out.shape[1]):
-            r, g, b = _sample_sums(flat_in, _block(j, i, s, row), row, s, False)
-            out[j, i, 0] = r / n
-            out[j, i, 1] = g / n
-            out[j, i, 2] = b / n
+        for i0 in range(0, w, RESOLVE_BLOCK):
+            nb = min(RESOLVE_BLOCK, w - i0)
+            _block_sums(flat_in, row, s, j, i0, nb, tmp, sums, False)
+            for i in range(nb):
+                out[j, i0 + i, 0] = sums[3 * i] / n
+                out[j, i0 + i, 1] = sums[3 * i + 1] / n
+                out[j, i0 + i, 2] = sums[3 * i + 2] / n
 
 
 def srgb_byte(c):
@@ -263,14 +281,15 @@ def mapped_kernel(srgb, reinhard):
         flat_in = colour.reshape(-1)
         row = np.uint64(colour.shape[1] * 3)
         n = s * s
+        tmp, sums = _scratch(s)
         for j in range(j0, j1):
-            o = np.uint64(j * w * 3)
-            for i in range(w):
-                r, g, b = _sample_sums(flat_in, _block(j, i, s, row), row, s, False)
-                flat_out[o] = _to_byte((r / n) * scale, SRGB, REINHARD)
-                flat_out[o + np.uint64(1)] = _to_byte((g / n) * scale, SRGB, REINHARD)
-                flat_out[o + np.uint64(2)] = _to_byte((b / n) * scale, SRGB, REINHARD)
-                o += np.uint64(3)
+            for i0 in range(0, w, RESOLVE_BLOCK):
+                nb = min(RESOLVE_BLOCK, w - i0)
+                _block_sums(flat_in, row, s, j, i0, nb, tmp, sums, False)
+                o = np.uint64((j * w + i0) * 3)
+                for q in range(3 * nb):
+                    flat_out[o + np.uint64(q)] = _to_byte((sums[q] / n) * scale, SRGB,
+                                                          REINHARD)
 
     # Each variant its own name (as the raster kernel's; see scanline.raster_kernel).
     name = f"resolve_mapped_rows_{int(srgb)}{int(reinhard)}"
