@@ -916,7 +916,8 @@ def raster_kernel(variant):
                 long_left = area2 > 0.0
                 s_ac, x_ac, j_mid, s_ab, x_ab, s_bc, x_bc = edge_setup(ax, ay, bx, by, cx,
                                                                        cy, j_first, j_end)
-                for j in range(j_first, j_end):
+                for jb in range(j_first - base, j_end - base):   # the row in the buffers
+                    j = jb + base
                     if j < j_mid:
                         x_short = x_ab
                         x_ab += s_ab
@@ -938,7 +939,6 @@ def raster_kernel(variant):
                         rpx, rpy, rqx, rqy = ax, ay, cx, cy
                     x_ac += s_ac
                     yc = j + 0.5
-                    jb = j - base   # the row in the buffers
                     i_first, i_end = span_ends(xl, xr, lpx, lpy, lqx, lqy, rpx, rpy, rqx,
                                                rqy, yc, ax, width)
                     if i_first >= i_end:
