@@ -162,7 +162,7 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
         start = end
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def _unit_rows(table, row, n):
     """Rows row..row + 2 of ``table`` made unit length column by column, as
     shading.normalize3 makes a vector (a branch-free loop: LLVM vectorises it)."""
@@ -184,7 +184,7 @@ _LIT_N, _LIT_P, _LIT_V, _LIT_D, _LIT_T, _LIT_S = 0, 3, 6, 9, 15, 19
 _LIT_ROWS = 20
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def _light_vertices(pos, nrm, first, n, table, mat, eye, view_dir, ortho, ambient,
                     dirlights, ptlights, col_d, col_s, out, shadow):
     """The lit colour of the Gouraud vertices first..first + n - 1 (one material,
@@ -212,8 +212,12 @@ def _light_vertices(pos, nrm, first, n, table, mat, eye, view_dir, ortho, ambien
             table[_LIT_V + 1, k] = ey - table[_LIT_P + 1, k]
             table[_LIT_V + 2, k] = ez - table[_LIT_P + 2, k]
         _unit_rows(table, _LIT_V, n)
-    shading.light_span(table, n, _LIT_N, _LIT_P, _LIT_V, _LIT_D, _LIT_T, mat, ambient,
-                       dirlights, ptlights, True, shadow, _LIT_S)
+    # The rows as int64 and need_pos as a bool, not the literals that the constants are
+    # to Numba: this call then has the raster kernel's types, and the two share one
+    # compiled light_span (1.2 s of compiling each).
+    shading.light_span(table, n, np.int64(_LIT_N), np.int64(_LIT_P), np.int64(_LIT_V),
+                       np.int64(_LIT_D), np.int64(_LIT_T), mat, ambient, dirlights,
+                       ptlights, n > 0, shadow, np.int64(_LIT_S))
     for k in range(n):
         i = np.uint64(first + k)
         dr, dg, db = table[_LIT_D, k], table[_LIT_D + 1, k], table[_LIT_D + 2, k]
