@@ -199,7 +199,7 @@ def _light_vertices(pos, nrm, first, n, table, mat, eye, view_dir, ortho, ambien
         table[_LIT_P, k] = pos[i, 0]
         table[_LIT_P + 1, k] = pos[i, 1]
         table[_LIT_P + 2, k] = pos[i, 2]
-    _unit_rows(table, _LIT_N, n)
+    _unit_rows(table, np.int64(_LIT_N), n)   # int64, not literals: one compile
     if ortho:
         for k in range(n):
             table[_LIT_V, k] = view_dir[0]
@@ -211,7 +211,7 @@ def _light_vertices(pos, nrm, first, n, table, mat, eye, view_dir, ortho, ambien
             table[_LIT_V, k] = ex - table[_LIT_P, k]
             table[_LIT_V + 1, k] = ey - table[_LIT_P + 1, k]
             table[_LIT_V + 2, k] = ez - table[_LIT_P + 2, k]
-        _unit_rows(table, _LIT_V, n)
+        _unit_rows(table, np.int64(_LIT_V), n)
     # The rows as int64 and need_pos as a bool, not the literals that the constants are
     # to Numba: this call then has the raster kernel's types, and the two share one
     # compiled light_span (1.2 s of compiling each).

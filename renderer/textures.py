@@ -1143,10 +1143,11 @@ def sample_height_gradient(texels, levels, textures, scales, t, u, v):
     vs = v * sv
     du = 1.0 / max(w, 1.0)
     dv = 1.0 / max(h, 1.0)
-    r1, g1, b1 = _filter_level(texels, levels, first, mode, True, us + du, vs)
-    r0, g0, b0 = _filter_level(texels, levels, first, mode, True, us - du, vs)
-    r3, g3, b3 = _filter_level(texels, levels, first, mode, True, us, vs + dv)
-    r2, g2, b2 = _filter_level(texels, levels, first, mode, True, us, vs - dv)
+    linear = bool(True)   # a bool, not a literal: sample_level's compiled _filter_level
+    r1, g1, b1 = _filter_level(texels, levels, first, mode, linear, us + du, vs)
+    r0, g0, b0 = _filter_level(texels, levels, first, mode, linear, us - du, vs)
+    r3, g3, b3 = _filter_level(texels, levels, first, mode, linear, us, vs + dv)
+    r2, g2, b2 = _filter_level(texels, levels, first, mode, linear, us, vs - dv)
     dhdu = ((r1 + g1 + b1) - (r0 + g0 + b0)) * (w / 6.0)
     dhdv = ((r3 + g3 + b3) - (r2 + g2 + b2)) * (h / 6.0)
     return dhdu * su, dhdv * sv

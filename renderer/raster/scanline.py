@@ -997,7 +997,9 @@ def raster_kernel(variant):
                                         view_along(span, R, k, view_dir[0], view_dir[1],
                                                    view_dir[2])
                                     else:
-                                        view_toward(span, R, k, eye[0], eye[1], eye[2], NEED_POS)
+                                        # bool(): interpolate_span's types, one compile
+                                        view_toward(span, R, k, eye[0], eye[1], eye[2],
+                                                    bool(NEED_POS))
                                         unit_vector(span, R.view_vec, k)
                         # -------- lighting and level of detail a span at a time
                         # (the same arithmetic, vectorised), unless the normal comes from a
