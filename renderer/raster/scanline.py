@@ -810,7 +810,7 @@ def raster_kernel(variant):
         shaded = 0
         # The material row is re-taken only when the material changes: a row view updates
         # the table's reference count, an atomic the threads would contend for.
-        last_mat = -1
+        last_mat = 0
         mat = materials[0]
         if BYTES:
             rule = (pixel_rule[0] != 0.0, pixel_rule[1], pixel_rule[2] != 0.0,
@@ -844,57 +844,55 @@ def raster_kernel(variant):
                 j_end = min(first_centre_at_or_after(cy), y1)
                 if j_first >= j_end:
                     continue
-                # What the material runs, worked out when the material changes (the
-                # first triangle's always: last_mat starts at -1): its triangle kind (so
-                # its interpolant rows), the kind and index of its colour texture and
-                # specular map, whether its colour texture is a trilinear image (whose
-                # level of detail long spans take a span at a time), whether a map
-                # changes its normal per pixel.
+                # What the material runs: its triangle kind (so its interpolant rows),
+                # the kind and index of its colour texture and specular map, whether its
+                # colour texture is a trilinear image (whose level of detail long spans
+                # take a span at a time), whether a map changes its normal per pixel.
                 if tri_mat[t] != last_mat:
                     last_mat = tri_mat[t]
                     mat = materials[last_mat]
-                    mode = int(mat[MAT_MODE])
-                    kind = _kind(mode)
-                    tex_kind = int(mat[MAT_TEXTURE_KIND]) if TEXTURED else TEX_NONE
-                    tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
-                    lod_span = (NEED_LOD and tex_kind == TEX_IMAGE
-                                and tex_table[tex_id, textures.TEX_FILTER]
-                                == textures.FILTER_TRILINEAR)
-                    tex_by_span = (TEXTURED and tex_kind == TEX_IMAGE
-                                   and textures.span_sampled(levels, tex_table, tex_id))
-                    spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if SPEC_MAP else TEX_NONE
-                    spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
-                    nm_kind, nm_id, bm_kind, bm_id = _map_kinds(mat, NORMAL_MAP, BUMP_MAP)
-                    nm_tangent = not BUMPY or int(mat[MAT_NORMAL_SPACE]) == NORMAL_TANGENT
-                    bump_strength = mat[MAT_BUMP_STRENGTH] if BUMP_MAP else 0.0
-                    bumpy_mat = BUMPY and (nm_kind != TEX_NONE or bm_kind != TEX_NONE)
-                    # Transparency: a blended material tests depth and never writes it; an
-                    # alpha-cut one writes it for the fragments it keeps; the opacity, its
-                    # cutoff and the alpha map (premultiplied colour, see textures.py).
-                    blend_mat = BLEND and mat[MAT_BLEND] != 0.0
-                    cut_mat = ALPHA_TEST and mat[MAT_ALPHA_CUTOFF] >= 0.0
-                    zwrite = not (blend_mat or cut_mat)
-                    opacity = mat[MAT_OPACITY] if OPACITY else 1.0
-                    cutoff = mat[MAT_ALPHA_CUTOFF] if ALPHA_TEST else -1.0
-                    alpha_kind = int(mat[MAT_ALPHA_MAP_KIND]) if ALPHA_MAP else TEX_NONE
-                    alpha_id = int(mat[MAT_ALPHA_MAP]) if ALPHA_MAP else -1
-                    if kind == KIND_CONST:
-                        lo, hi = R0_LO, R0_HI
-                    elif kind == KIND_VCOLOR:
-                        lo, hi = R1_LO, R1_HI
-                    else:
-                        lo, hi = R2_LO, R2_HI
-                    has_uv = NEED_UV and lo <= R_UV < hi
-                    has_obj = PROCEDURAL and lo <= R_OBJ < hi
-                    need_w = PERSP and (kind != KIND_CONST or has_uv or has_obj)
-                    lit = HAS_PIXEL and kind == KIND_PIXEL
-                    view = lit and not (LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP))
+                mode = int(mat[MAT_MODE])
+                kind = _kind(mode)
+                tex_kind = int(mat[MAT_TEXTURE_KIND]) if TEXTURED else TEX_NONE
+                tex_id = int(mat[MAT_TEXTURE]) if TEXTURED else -1
+                lod_span = (NEED_LOD and tex_kind == TEX_IMAGE
+                            and tex_table[tex_id, textures.TEX_FILTER]
+                            == textures.FILTER_TRILINEAR)
+                tex_by_span = (TEXTURED and tex_kind == TEX_IMAGE
+                               and textures.span_sampled(levels, tex_table, tex_id))
+                spec_kind = int(mat[MAT_SPECULAR_MAP_KIND]) if SPEC_MAP else TEX_NONE
+                spec_id = int(mat[MAT_SPECULAR_MAP]) if SPEC_MAP else -1
+                nm_kind, nm_id, bm_kind, bm_id = _map_kinds(mat, NORMAL_MAP, BUMP_MAP)
+                nm_tangent = not BUMPY or int(mat[MAT_NORMAL_SPACE]) == NORMAL_TANGENT
+                bump_strength = mat[MAT_BUMP_STRENGTH] if BUMP_MAP else 0.0
+                bumpy_mat = BUMPY and (nm_kind != TEX_NONE or bm_kind != TEX_NONE)
+                # Transparency: a blended material tests depth and never writes it; an
+                # alpha-cut one writes it for the fragments it keeps; the opacity, its
+                # cutoff and the alpha map (premultiplied colour, see textures.py).
+                blend_mat = BLEND and mat[MAT_BLEND] != 0.0
+                cut_mat = ALPHA_TEST and mat[MAT_ALPHA_CUTOFF] >= 0.0
+                zwrite = not (blend_mat or cut_mat)
+                opacity = mat[MAT_OPACITY] if OPACITY else 1.0
+                cutoff = mat[MAT_ALPHA_CUTOFF] if ALPHA_TEST else -1.0
+                alpha_kind = int(mat[MAT_ALPHA_MAP_KIND]) if ALPHA_MAP else TEX_NONE
+                alpha_id = int(mat[MAT_ALPHA_MAP]) if ALPHA_MAP else -1
+                if kind == KIND_CONST:
+                    lo, hi = R0_LO, R0_HI
+                elif kind == KIND_VCOLOR:
+                    lo, hi = R1_LO, R1_HI
+                else:
+                    lo, hi = R2_LO, R2_HI
                 # A constant colour's D and S, read once a triangle: the colour buffer is
                 # float32 like tri_colour, so LLVM, not knowing that they never overlap,
                 # would read them again after every pixel's write.
                 cdr = cdg = cdb = csr = csg = csb = 0.0
                 if kind == KIND_CONST:
                     cdr, cdg, cdb, csr, csg, csb = triangle_light(tri_colour, t)
+                has_uv = NEED_UV and lo <= R_UV < hi
+                has_obj = PROCEDURAL and lo <= R_OBJ < hi
+                need_w = PERSP and (kind != KIND_CONST or has_uv or has_obj)
+                lit = HAS_PIXEL and kind == KIND_PIXEL
+                view = lit and not (LIGHT_MAP and (mode == PHONG_MAP or mode == MATCAP))
                 # The planes of depth, q and the interpolant rows [lo, hi).
                 inv = 1.0 / area2
                 e1x, e1y = bx - ax, by - ay
