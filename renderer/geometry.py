@@ -13,14 +13,14 @@ Frustum culling uses the real view volume: a triangle whose three vertices lie o
 of its six planes is dropped.
 """
 import functools
-import math
 
 import numpy as np
 from numba import njit
 
 from . import shading, threadpool, variants
 from .shading import MAT_DIFFUSE, MAT_MODE, FLAT, GOURAUD, MATCAP, PHONG, PHONG_MAP, UNLIT
-from .tolerances import GUARD_BAND, MIN_NORMAL_LENGTH
+from .raster.scanline import unit_vector
+from .tolerances import GUARD_BAND
 
 # Culling modes.
 CULL_NONE, CULL_BACK, CULL_FRONT = 0, 1, 2
@@ -164,18 +164,11 @@ def vertex_attributes(pos, nrm, uvs, tangents, opos, vert_mat, materials, eye, v
 
 @njit(cache=True, forceinline=True, no_cpython_wrapper=True, error_model="numpy")
 def _unit_rows(table, row, n):
-    """Rows row..row + 2 of ``table`` made unit length column by column, as
-    shading.normalize3 makes a vector (a branch-free loop: LLVM vectorises it)."""
+    """Rows row..row + 2 of ``table`` made unit length column by column: the raster
+    kernel's unit_vector (shading.normalize3's operations, branch-free, so LLVM
+    vectorises the loop), the same compiled function."""
     for k in range(n):
-        x = table[row, k]
-        y = table[row + 1, k]
-        z = table[row + 2, k]
-        length = math.sqrt(x * x + y * y + z * z)
-        inv = 1.0 / length
-        small = length < MIN_NORMAL_LENGTH
-        table[row, k] = 0.0 if small else x * inv
-        table[row + 1, k] = 0.0 if small else y * inv
-        table[row + 2, k] = 0.0 if small else z * inv
+        unit_vector(table, row, k)
 
 
 # The table of _light_vertices: rows of a block of vertices (see shading.light_span).
